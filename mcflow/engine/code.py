@@ -1,0 +1,111 @@
+"""Code identity of an op: a hash of the source that implements it.
+
+The hash covers the op's module and every ``mcflow`` module it imports,
+transitively (imports inside functions included), with docstrings and
+comments stripped, so editing a comment is a cache hit and reverting an edit
+is a hit again.  ``mcflow.engine`` itself is left out: it decides keys, it
+does not compute results.  Shader programs an op declares are hashed with
+everything they ``#include``.
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib.util
+import re
+from functools import lru_cache
+from pathlib import Path
+
+from .hashing import hash_bytes, hash_struct
+
+_SKIP = ("mcflow.engine",)
+_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+
+
+@lru_cache(maxsize=None)
+def _module_file(name: str) -> Path | None:
+    try:
+        spec = importlib.util.find_spec(name)
+    except (ImportError, ValueError):
+        return None
+    if spec is None or not spec.origin or not spec.origin.endswith(".py"):
+        return None
+    return Path(spec.origin)
+
+
+@lru_cache(maxsize=None)
+def _stripped(path: Path, mtime_ns: int) -> tuple[str, tuple[str, ...]]:
+    """(hash of the source without docstrings/comments, mcflow modules it imports)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    imports: set[str] = set()
+    package = _package_of(path)
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Module)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], "value", None), ast.Constant) \
+                    and isinstance(body[0].value.value, str):
+                node.body = body[1:] or [ast.Pass()]
+        if isinstance(node, ast.Import):
+            imports.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = _resolve_from(node, package)
+            if base:
+                imports.add(base)
+                imports.update(f"{base}.{a.name}" for a in node.names)
+    mine = tuple(sorted(m for m in imports if m.split(".")[0] == "mcflow"))
+    return hash_bytes(ast.dump(tree, include_attributes=False).encode()), mine
+
+
+def _package_of(path: Path) -> str:
+    parts = []
+    p = path.parent
+    while (p / "__init__.py").exists():
+        parts.append(p.name)
+        p = p.parent
+    return ".".join(reversed(parts))
+
+
+def _resolve_from(node: ast.ImportFrom, package: str) -> str | None:
+    if node.level == 0:
+        return node.module
+    base = package.split(".")
+    if node.level > 1:
+        base = base[: -(node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def module_hash(module: str) -> str:
+    """Hash of ``module`` and the ``mcflow`` modules it reaches through imports."""
+    seen: dict[str, str] = {}
+    todo = [module]
+    while todo:
+        name = todo.pop()
+        if name in seen or name.startswith(_SKIP):
+            continue
+        path = _module_file(name)
+        if path is None:
+            continue  # a name imported from a module, not a module itself
+        digest, deps = _stripped(path, path.stat().st_mtime_ns)
+        seen[name] = digest
+        todo.extend(deps)
+    return hash_struct(["mcflow.Code/1", sorted(seen.items())])
+
+
+def shader_hash(names: tuple[str, ...], root: Path | None = None) -> str:
+    """Hash of the named ``shaders/<name>.glsl`` programs and every file they include."""
+    if not names:
+        return ""
+    if root is None:
+        from ..resources import data_dir
+
+        root = data_dir("shaders")
+    seen: dict[str, str] = {}
+    todo = [f"{n}.glsl" for n in names]
+    while todo:
+        rel = todo.pop()
+        if rel in seen:
+            continue
+        text = (root / rel).read_text(encoding="utf-8")
+        seen[rel] = hash_bytes(text.encode())
+        todo.extend(_INCLUDE.findall(text))
+    return hash_struct(["mcflow.Shaders/1", sorted(seen.items())])

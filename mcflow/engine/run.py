@@ -1,0 +1,308 @@
+"""Running a graph: keys, cache hits and misses, early cutoff, per-frame ops.
+
+A node's key is ``hash_struct(["mcflow.Node/1", op, version, code, shaders,
+params, style, input data hashes])``.  Its output is stored once, and its
+*data* hash (the blob's content hash) is what downstream keys see, so an
+upstream recompute that yields identical bytes stops there (early cutoff).
+
+A per-frame op has one key per frame ``t`` built from the params and style
+resolved at ``t``, the hash of frame ``t`` of each ``Frame`` input and the
+data hash of every other input; an edit that changes frames 40-80 recomputes
+exactly those frames.  A key over all frame keys lets a fully cached node be
+recognised with one lookup.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .. import style as stylelib
+from ..spec import Graph, resolved_params
+from .code import module_hash, shader_hash
+from .codec import decode, encode
+from .executors import Executor, SerialExecutor
+from .frames import StoredFrames, set_active_store
+from .hashing import hash_struct
+from .node import File, Op, OutPath, load_ops
+from .progress import ProgressFactory
+from .store import CorruptEntry, Record, Store, warn
+from .worker import FrameTask, compute_frames, load_value
+
+MAX_RESTARTS = 3
+CHUNK = 8
+
+
+class RunError(Exception):
+    """A user error found while running (a missing input file, a failing op)."""
+
+
+@dataclass
+class NodeReport:
+    status: str = "cached"
+    seconds: float = 0.0
+    frames_computed: int = 0
+    frames_cached: int = 0
+    key: str = ""
+    data: str = ""
+
+    def to_json(self) -> dict:
+        return {"status": self.status, "seconds": round(self.seconds, 6),
+                "frames_computed": self.frames_computed, "frames_cached": self.frames_cached}
+
+
+@dataclass
+class Report:
+    nodes: dict[str, NodeReport] = field(default_factory=dict)
+    events: list[tuple] = field(default_factory=list)
+
+    def to_json(self) -> dict:
+        return {"nodes": {k: v.to_json() for k, v in self.nodes.items()}}
+
+    def computed(self) -> list[str]:
+        return [k for k, v in self.nodes.items() if v.status != "cached"]
+
+
+@dataclass
+class Planned:
+    """What planning found for one node (shared by run and explain)."""
+
+    key: str
+    params: dict[str, Any]
+    style: dict[str, Any]
+    frame_keys: list[str] | None = None
+    frame_params: list[tuple[dict, dict]] | None = None
+    record: Record | None = None
+
+
+class Runner:
+    """Runs (part of) a graph against a store."""
+
+    def __init__(self, graph: Graph, store: Store, executor: Executor | None = None,
+                 progress: bool = False):
+        self.graph = graph
+        self.store = store
+        self.executor = executor or SerialExecutor()
+        self.progress = ProgressFactory(enabled=progress)
+        self.ops = load_ops()
+        self.data: dict[str, str] = {}
+        self.planned: dict[str, Planned] = {}
+        set_active_store(store)
+
+    # ------------------------------------------------------------------ public
+    def run(self, targets: list[str] | None = None) -> Report:
+        names = self._closure(targets)
+        report = Report()
+        with self.store.lock(hash_struct(["mcflow.Lock/1", str(self.graph.path)])):
+            for attempt in range(MAX_RESTARTS + 1):
+                try:
+                    self._run_once(names, report)
+                    break
+                except CorruptEntry as e:
+                    if attempt == MAX_RESTARTS:
+                        raise RunError(f"{e}; the cache keeps failing its checks (disk problem?)") from None
+                    warn(f"{e}; recomputing it")
+            self._save_manifest(names)
+        return report
+
+    def value(self, name: str) -> Any:
+        """The output of node ``name`` (computed by a previous :meth:`run`)."""
+        return load_value(self.store, self.data[name])
+
+    # ------------------------------------------------------------------ planning
+    def _closure(self, targets: list[str] | None) -> list[str]:
+        if not targets:
+            return list(self.graph.order)
+        need: set[str] = set()
+        todo = list(targets)
+        while todo:
+            n = todo.pop()
+            if n not in need:
+                need.add(n)
+                todo.extend(self.graph.nodes[n].inputs.values())
+        return [n for n in self.graph.order if n in need]
+
+    def op_of(self, name: str) -> Op:
+        return self.ops[self.graph.nodes[name].op]
+
+    def base(self, op: Op) -> list:
+        return [op.name, op.version, module_hash(op.module), shader_hash(op.shaders)]
+
+    def _canon(self, op: Op, params: dict, node: str) -> dict:
+        out = {}
+        for k, v in params.items():
+            ann = op.params[k].annotation
+            if ann is File and v is not None:
+                p = Path(v).absolute()
+                if not p.exists():
+                    raise RunError(f"node '{node}': param '{k}': file not found: {v}")
+                out[k] = {"path": str(p), "content": self.store.file_hash(p)}
+            elif ann is OutPath and v is not None:
+                out[k] = str(Path(v).absolute())
+            else:
+                out[k] = v
+        return out
+
+    def plan(self, name: str, data: dict[str, str], values=None) -> Planned:
+        """Keys of ``name`` given the data hashes of its inputs (``values`` loads frame inputs)."""
+        spec = self.graph.nodes[name]
+        op = self.op_of(name)
+        params = resolved_params(op, spec)
+        for k, v in params.items():
+            if op.params[k].annotation in (File, OutPath) and isinstance(v, str):
+                params[k] = str(Path(v).absolute())
+        style = {s: self.graph.style.get(s, {}) for s in op.style}
+        canon = self._canon(op, params, name)
+        inputs = [[i.name, data.get(spec.inputs.get(i.name, ""), None)] for i in op.inputs]
+        if not op.per_frame:
+            for s, sec in style.items():
+                for p, v in sec.items():
+                    if stylelib.is_time_varying(v):
+                        raise RunError(f"style.{s}.{p} cannot change over time: op '{op.name}' "
+                                       f"(node '{name}') computes the whole clip at once")
+            key = hash_struct(["mcflow.Node/1", *self.base(op), canon, style, inputs])
+            return Planned(key, params, style, record=self.store.get_record(key))
+        load = values or (lambda n: load_value(self.store, data[n]))
+        frame_vals = {i.name: load(spec.inputs[i.name]) for i in op.inputs if i.kind == "frame"}
+        first = next(iter(frame_vals.values()))
+        whole = [x for x, i in zip(inputs, op.inputs) if i.kind != "frame"]
+        base = self.base(op)
+        keys, fparams = [], []
+        for t in range(len(first)):
+            pt = {k: stylelib.value_at(v, t) for k, v in canon.items()}
+            st = stylelib.resolve(style, t)
+            fh = [[k, v.frame_hash(t)] for k, v in frame_vals.items()]
+            keys.append(hash_struct(["mcflow.Frame/1", *base, t, pt, st, fh, whole]))
+            fparams.append(({k: stylelib.value_at(v, t) for k, v in params.items()}, st))
+        key = hash_struct(["mcflow.Frames/1", keys])
+        return Planned(key, params, style, keys, fparams, self.store.get_record(key))
+
+    # ------------------------------------------------------------------ running
+    def _run_once(self, names: list[str], report: Report) -> None:
+        for name in names:
+            t0 = time.perf_counter()
+            op = self.op_of(name)
+            planned = self.planned[name] = self.plan(name, self.data)
+            rep = report.nodes.setdefault(name, NodeReport())
+            rep.key = planned.key
+            hit = planned.record is not None and (not op.sink or self._outputs_intact(planned.record))
+            if hit:
+                self._check_value(planned.record)
+                self.store.touch(planned.key)
+                self.data[name] = planned.record.data
+                if op.per_frame and rep.status == "cached":
+                    rep.frames_cached = len(planned.frame_keys)
+                report.events.append(("cached", name))
+            elif op.per_frame:
+                self._run_frames(name, op, planned, rep, report)
+            else:
+                self._run_whole(name, op, planned, rep, report)
+            rep.data = self.data[name]
+            rep.seconds += time.perf_counter() - t0
+
+    def _check_value(self, rec: Record) -> None:
+        if rec.kind == "value":  # small analysis values: verified on every hit, not only on read
+            load_value(self.store, rec.data)
+
+    def _outputs_intact(self, rec: Record) -> bool:
+        for path, digest in (rec.extra or {}).get("outputs", {}).items():
+            try:
+                if self.store.file_hash(path) != digest:
+                    return False
+            except (FileNotFoundError, NotADirectoryError):
+                return False
+        return True
+
+    def _inputs(self, name: str, op: Op) -> list:
+        spec = self.graph.nodes[name]
+        return [load_value(self.store, self.data[spec.inputs[i.name]]) if i.name in spec.inputs else None
+                for i in op.inputs]
+
+    def _run_whole(self, name: str, op: Op, planned: Planned, rep: NodeReport, report: Report) -> None:
+        args = self._inputs(name, op)
+        kwargs = dict(planned.params)
+        for pname, what in op.inject.items():
+            kwargs[pname] = planned.style if what == "style" else self.progress.bind(name)
+        try:
+            out = op.fn(*args, **kwargs)
+        except CorruptEntry:
+            raise
+        except (ValueError, FileNotFoundError, OSError) as e:
+            raise RunError(f"node '{name}' ({op.name}): {e}") from e
+        blob = encode(out)
+        refs = tuple(tuple(r) for r in out.__mcflow_refs__()) if hasattr(out, "__mcflow_refs__") else ()
+        extra = None
+        if op.sink:
+            outs = {}
+            for k, p in op.params.items():
+                if p.annotation is OutPath and planned.params.get(k):
+                    outs[planned.params[k]] = self.store.file_hash(planned.params[k])
+            extra = {"outputs": outs}
+        data = self.store.put_blob(blob)
+        self.store.put_record(Record(planned.key, data, "value", refs, extra))
+        self.data[name] = data
+        rep.status = "computed"
+        report.events.append(("computed", name))
+
+    def _run_frames(self, name: str, op: Op, planned: Planned, rep: NodeReport, report: Report) -> None:
+        n = len(planned.frame_keys)
+        digests: list[str | None] = [None] * n
+        sizes = [0] * n
+        missing = []
+        for t, k in enumerate(planned.frame_keys):
+            rec = self.store.get_record(k)
+            if rec is not None:
+                digests[t], sizes[t] = rec.data, self.store.blob_size(rec.data)
+            else:
+                missing.append(t)
+        spec = self.graph.nodes[name]
+        ins = tuple((i.kind, self.data[spec.inputs[i.name]]) if i.name in spec.inputs else ("none", "")
+                    for i in op.inputs)
+        style_param = next((p for p, w in op.inject.items() if w == "style"), None)
+        tasks = [FrameTask(str(self.store.root), op.name, ins,
+                           tuple((t, *planned.frame_params[t]) for t in missing[i:i + CHUNK]), style_param)
+                 for i in range(0, len(missing), CHUNK)]
+        executor = self.executor
+        if op.shaders and executor.shares_process and executor.jobs > 1:
+            executor = SerialExecutor()  # one GL context per process: threads cannot share it
+        bar = self.progress.bar(name, len(missing))
+        try:
+            for results in executor.map(compute_frames, tasks):
+                for t, digest, size in results:
+                    self.store.put_record(Record(planned.frame_keys[t], digest, "frame"))
+                    digests[t], sizes[t] = digest, size
+                    report.events.append(("frame", name, t))
+                bar.update(len(results))
+        finally:
+            bar.close()
+        first_input = next(i for i in op.inputs if i.kind == "frame")
+        src = load_value(self.store, self.data[spec.inputs[first_input.name]])
+        info = dict(getattr(src, "info", {}) or {})
+        info["frames"] = n
+        out = StoredFrames(info=info, digests=tuple(digests), sizes=tuple(sizes))
+        data = self.store.put_blob(encode(out))
+        self.store.put_record(Record(planned.key, data, "frames", tuple(out.__mcflow_refs__())))
+        self.data[name] = data
+        rep.frames_computed += len(missing)
+        rep.frames_cached = n - rep.frames_computed
+        rep.status = "computed" if rep.frames_cached == 0 else "partial"
+        report.events.append(("computed", name))
+
+    # ------------------------------------------------------------------ manifest
+    def manifest_name(self) -> str:
+        return hash_struct(["mcflow.Graph/1", str(self.graph.path)])
+
+    def _save_manifest(self, names: list[str]) -> None:
+        old = self.store.get_json("runs", self.manifest_name()) or {}
+        nodes = dict(old.get("nodes", {}))
+        for name in names:
+            op = self.op_of(name)
+            spec = self.graph.nodes[name]
+            planned = self.planned[name]
+            nodes[name] = {"op": op.name, "code": self.base(op)[2:], "params": planned.params,
+                           "style": planned.style, "key": planned.key, "data": self.data[name],
+                           "inputs": {k: self.data[v] for k, v in spec.inputs.items()},
+                           "frames": len(planned.frame_keys) if planned.frame_keys else None}
+        self.store.put_json("runs", self.manifest_name(), {"graph": str(self.graph.path), "nodes": nodes})

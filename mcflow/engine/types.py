@@ -1,0 +1,86 @@
+"""Checking param values from YAML against an op's annotations."""
+
+from __future__ import annotations
+
+import types
+import typing
+from typing import Any
+
+from .node import File, OutPath
+
+
+def type_name(ann: Any) -> str:
+    """A short human name for an annotation: ``float``, ``list[int]``, ``'a' | 'b'``, ..."""
+    if ann is Any:
+        return "any value"
+    if ann in (File, OutPath):
+        return "path"
+    if ann is type(None):
+        return "null"
+    origin = typing.get_origin(ann)
+    args = typing.get_args(ann)
+    if origin is typing.Literal:
+        return " | ".join(repr(a) for a in args)
+    if origin in (typing.Union, types.UnionType):
+        return " | ".join(type_name(a) for a in args)
+    if origin in (list, tuple, dict):
+        return f"{origin.__name__}[{', '.join(type_name(a) for a in args if a is not Ellipsis)}]"
+    return getattr(ann, "__name__", str(ann))
+
+
+def check_value(value: Any, ann: Any) -> bool:
+    """True if a YAML-loaded ``value`` fits ``ann`` (an int is accepted for a float)."""
+    if ann is Any:
+        return True
+    if ann in (File, OutPath, str):
+        return isinstance(value, str)
+    if ann is bool:
+        return isinstance(value, bool)
+    if ann is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if ann is float:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if ann is type(None) or ann is None:
+        return value is None
+    origin = typing.get_origin(ann)
+    args = typing.get_args(ann)
+    if origin is typing.Literal:
+        return value in args
+    if origin in (typing.Union, types.UnionType):
+        return any(check_value(value, a) for a in args)
+    if origin is list:
+        return isinstance(value, list) and (not args or all(check_value(v, args[0]) for v in value))
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            return False
+        if len(args) == 2 and args[1] is Ellipsis:
+            return all(check_value(v, args[0]) for v in value)
+        return len(value) == len(args) and all(check_value(v, a) for v, a in zip(value, args))
+    if origin is dict:
+        if not isinstance(value, dict):
+            return False
+        if not args:
+            return True
+        return all(check_value(k, args[0]) and check_value(v, args[1]) for k, v in value.items())
+    if ann in (list, dict, tuple):
+        return isinstance(value, (list, tuple) if ann is tuple else ann)
+    return isinstance(value, ann) if isinstance(ann, type) else True
+
+
+def coerce(value: Any, ann: Any) -> Any:
+    """Normalise a checked value: ints become floats where a float is declared."""
+    if ann is float and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    origin = typing.get_origin(ann)
+    args = typing.get_args(ann)
+    if origin is list and args and isinstance(value, list):
+        return [coerce(v, args[0]) for v in value]
+    if origin is tuple and isinstance(value, (list, tuple)):
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(coerce(v, args[0]) for v in value)
+        return tuple(coerce(v, a) for v, a in zip(value, args))
+    if origin in (typing.Union, types.UnionType):
+        for a in args:
+            if a is not type(None) and check_value(value, a):
+                return coerce(value, a)
+    return value

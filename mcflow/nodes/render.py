@@ -1,0 +1,56 @@
+"""Per-frame op: the cue layer (premultiplied RGBA) for frame ``t``.
+
+Until the augmentation pipeline (trails, sections, H-filter) exists, streaks
+are swept along each feature's centroid path from the ``track`` input,
+attached to its trailing edge (Sec. 4.1: a translucent disc that grows
+smaller and more transparent back in time, from ``G(g(t))`` to
+``G(g(max(g'(0), t - Delta)))``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..engine.node import Frame, Style, node
+
+
+_RENDERERS: dict = {}
+
+
+def _renderer(width: int, height: int):
+    """One disc renderer per frame size, kept for the life of the process (one GL context)."""
+    if (width, height) not in _RENDERERS:
+        from ..render.discs import DiscRenderer
+
+        _RENDERERS[(width, height)] = DiscRenderer(width, height)
+    return _RENDERERS[(width, height)]
+
+
+@node(per_frame=True, style={"streak": {}}, shaders=("disc",))
+def render(t, frames: Frame, track, *, opacity: float = 1.0, style: Style) -> Any:
+    """Streak lines for frame t as a premultiplied RGBA layer; `opacity` scales every cue (0..1)."""
+    import numpy as np
+
+    from ..cues.streaks import streak_discs
+
+    if not 0.0 <= opacity <= 1.0:
+        raise ValueError(f"opacity must be within 0..1, got {opacity}")
+    h, w = frames.shape[:2]
+    centers, radii, colors, holes = [], [], [], []
+    for feat in track["features"].values():
+        c, r, a = streak_discs(feat["center"], feat.get("visible"), t, feat["radius"], style["streak"])
+        centers.append(c)
+        radii.append(r)
+        colors.append(a)
+        holes.append((feat["center"][min(t, len(feat["center"]) - 1)], feat["radius"]))
+    c = np.concatenate(centers) if centers else np.zeros((0, 2), np.float32)
+    r = np.concatenate(radii) if radii else np.zeros(0, np.float32)
+    col = np.concatenate(colors) if colors else np.zeros((0, 4), np.float32)
+    col[:, 3] *= opacity
+    layer = _renderer(w, h).render(c, r, col)
+    # the feature itself sits in front of its own cues (Sec. 4: deformation cell over augmentation cell)
+    yy, xx = np.ogrid[:h, :w]
+    for (cx, cy), rad in holes:
+        inside = (xx - cx) ** 2 + (yy - cy) ** 2 <= rad * rad
+        layer[inside] = 0
+    return layer

@@ -1,0 +1,62 @@
+"""Source op: a procedurally generated clip with exact ground truth (``mcflow.synth``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import lru_cache
+from typing import Any, Literal
+
+from ..engine.code import module_hash
+from ..engine.hashing import hash_struct
+from ..engine.node import node
+
+
+@lru_cache(maxsize=4)
+def _scene(params_key: str, params: tuple):
+    from ..synth import make_scene
+
+    kw = dict(params)
+    return make_scene(kw.pop("kind"), **kw)
+
+
+@dataclass(frozen=True)
+class SynthClip:
+    """A synthetic clip: regenerated frame by frame from its params (never stored whole)."""
+
+    params: dict[str, Any]
+    info: dict[str, Any]
+    code: str = ""  # hash of mcflow.synth: new scene code -> new frame hashes downstream
+
+    def scene(self):
+        items = tuple(sorted(self.params.items()))
+        return _scene(hash_struct(items), items)
+
+    def __len__(self) -> int:
+        return int(self.info["frames"])
+
+    def frame_hash(self, t: int) -> str:
+        return hash_struct(["mcflow.SynthFrame/1", self.code, self.params, t])
+
+    def get(self, t: int):
+        return self.scene().frame(t)
+
+    def __iter__(self):
+        for t in range(len(self)):
+            yield self.get(t)
+
+
+@node()
+def synthetic(*, scene: Literal["bounce", "pendulum", "crossing"] = "bounce", width: int = 640,
+              height: int = 360, frames: int = 90, fps: float = 30.0, seed: int = 0,
+              camera: Literal["static", "pan", "panzoom"] = "static", lighting: float = 0.0,
+              noise: float = 0.0) -> SynthClip:
+    """A synthetic scene (bounce, pendulum, crossing) with ground truth."""
+    if width < 16 or height < 16 or frames < 1:
+        raise ValueError(f"scene size {width}x{height}, {frames} frames is too small (need >= 16x16, >= 1 frame)")
+    params = {"kind": scene, "width": width, "height": height, "frames": frames, "fps": fps, "seed": seed,
+              "camera": camera, "lighting": lighting, "noise": noise}
+    rate = Fraction(fps).limit_denominator(1001)
+    info = {"width": width, "height": height, "frames": frames, "fps": f"{rate.numerator}/{rate.denominator}",
+            "time_base": f"{rate.denominator}/{rate.numerator}", "audio": None}
+    return SynthClip(params=params, info=info, code=module_hash("mcflow.synth"))

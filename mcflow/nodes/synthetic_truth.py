@@ -1,0 +1,20 @@
+"""The ground-truth paths of a synthetic scene, in the shape a tracker's output takes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..engine.node import node
+from .synthetic import SynthClip
+
+
+@node()
+def synthetic_truth(source) -> dict:
+    """Ground-truth centroid path per feature of a ``synthetic`` source (stands in for ``track``)."""
+    if not isinstance(source, SynthClip):
+        raise ValueError("synthetic_truth needs a `synthetic` source; use `track` on real video")
+    truth = source.scene().truth
+    return {"features": {name: {"center": np.asarray(truth.center[name], np.float32),
+                                "visible": np.asarray(truth.visible[name], np.float32),
+                                "radius": float(truth.radius[name])}
+                         for name in truth.features}}
