@@ -13,6 +13,7 @@ from __future__ import annotations
 import ast
 import importlib.util
 import re
+import sys
 from functools import lru_cache
 from pathlib import Path
 
@@ -22,8 +23,11 @@ _SKIP = ("mcflow.engine",)
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 
-@lru_cache(maxsize=None)
 def _module_file(name: str) -> Path | None:
+    mod = sys.modules.get(name)
+    origin = getattr(getattr(mod, "__spec__", None), "origin", None)
+    if origin:
+        return Path(origin) if origin.endswith(".py") else None
     try:
         spec = importlib.util.find_spec(name)
     except (ImportError, ValueError):
@@ -33,10 +37,15 @@ def _module_file(name: str) -> Path | None:
     return Path(spec.origin)
 
 
+def _stripped(path: Path) -> tuple[str, tuple[str, ...]]:
+    raw = path.read_bytes()
+    return _parse(path, hash_bytes(raw), raw)
+
+
 @lru_cache(maxsize=None)
-def _stripped(path: Path, mtime_ns: int) -> tuple[str, tuple[str, ...]]:
-    """(hash of the source without docstrings/comments, mcflow modules it imports)."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
+def _parse(path: Path, digest: str, raw: bytes) -> tuple[str, tuple[str, ...]]:
+    """(hash of the source without docstrings/comments, mcflow modules it imports); cached by content."""
+    tree = ast.parse(raw.decode("utf-8"))
     imports: set[str] = set()
     package = _package_of(path)
     for node in ast.walk(tree):
@@ -85,7 +94,7 @@ def module_hash(module: str) -> str:
         path = _module_file(name)
         if path is None:
             continue  # a name imported from a module, not a module itself
-        digest, deps = _stripped(path, path.stat().st_mtime_ns)
+        digest, deps = _stripped(path)
         seen[name] = digest
         todo.extend(deps)
     return hash_struct(["mcflow.Code/1", sorted(seen.items())])

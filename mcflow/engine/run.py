@@ -261,7 +261,7 @@ class Runner:
         ins = tuple((i.kind, self.data[spec.inputs[i.name]]) if i.name in spec.inputs else ("none", "")
                     for i in op.inputs)
         style_param = next((p for p, w in op.inject.items() if w == "style"), None)
-        tasks = [FrameTask(str(self.store.root), op.name, ins,
+        tasks = [FrameTask(str(self.store.root), op.name, op.module, ins,
                            tuple((t, *planned.frame_params[t]) for t in missing[i:i + CHUNK]), style_param)
                  for i in range(0, len(missing), CHUNK)]
         executor = self.executor

@@ -6,6 +6,7 @@ hashes) so the same code serves the serial, thread and process executors.
 
 from __future__ import annotations
 
+import importlib
 import threading
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -52,6 +53,7 @@ class FrameTask:
 
     root: str
     op: str
+    module: str  # imported first, so ops defined outside mcflow.nodes work in worker processes
     inputs: tuple[tuple[str, str], ...]  # (kind, data hash) per positional input; ("none", "") if unwired
     frames: tuple[tuple[int, dict, dict], ...]
     style_param: str | None = None
@@ -61,6 +63,7 @@ def compute_frames(task: FrameTask) -> list[tuple[int, str, int]]:
     """Run a chunk of a per-frame op; store each frame; return (t, digest, size) per frame."""
     store = Store(task.root)
     set_active_store(store)
+    importlib.import_module(task.module)
     op = load_ops()[task.op]
     values = [load_value(store, h) if kind != "none" else None for kind, h in task.inputs]
     out = []

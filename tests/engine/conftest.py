@@ -1,0 +1,80 @@
+"""Test ops written to temporary modules (one op per module, as in mcflow.nodes),
+so tests can edit an op's code and see exactly that op recompute."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import textwrap
+from types import SimpleNamespace
+
+import pytest
+
+HEAD = "from mcflow.engine.node import Frame, Style, node\nfrom mcflow_test_log import LOG\n\n"
+
+OPS = {
+    "t_num": '''
+@node("t_num")
+def t_num(*, value: int = 1) -> dict:
+    LOG.append("t_num")
+    return {"value": value}
+''',
+    "t_tens": '''
+@node("t_tens")
+def t_tens(num) -> dict:
+    LOG.append("t_tens")
+    return {"tens": num["value"] // 10}
+''',
+    "t_sum": '''
+@node("t_sum")
+def t_sum(a, b=None, *, offset: int = 0) -> dict:
+    LOG.append("t_sum")
+    return {"sum": a["tens"] + (b["value"] if b else 0) + offset}
+''',
+    "t_paint": '''
+@node("t_paint", per_frame=True, style={"streak": {}})
+def t_paint(t, frames: Frame, *, level: float = 1.0, style: Style) -> object:
+    import numpy as np
+
+    LOG.append(("t_paint", t))
+    out = frames.copy()
+    out[..., 0] = np.uint8(min(255, level * 10))
+    out[..., 1] = np.uint8(min(255, style["streak"]["width"] * 10))
+    return out
+''',
+    "t_copy": '''
+@node("t_copy", per_frame=True)
+def t_copy(t, frames: Frame) -> object:
+    LOG.append(("t_copy", t))
+    return frames
+''',
+}
+
+
+@pytest.fixture()
+def ops(tmp_path, monkeypatch):
+    """Fresh test ops.  Returns a namespace: LOG, source(op), rewrite(op, new_source)."""
+    mod_dir = tmp_path / "opsmod"
+    mod_dir.mkdir()
+    (mod_dir / "mcflow_test_log.py").write_text("LOG = []\n")
+    for name, body in OPS.items():
+        (mod_dir / f"mcflow_test_{name}.py").write_text(HEAD + textwrap.dedent(body))
+    monkeypatch.syspath_prepend(str(mod_dir))
+    names = ["mcflow_test_log"] + [f"mcflow_test_{n}" for n in OPS]
+    for n in names:
+        sys.modules.pop(n, None)
+    importlib.invalidate_caches()
+    mods = {n: importlib.import_module(n) for n in names}
+    log_mod = mods["mcflow_test_log"]
+
+    def rewrite(op: str, source: str) -> None:
+        (mod_dir / f"mcflow_test_{op}.py").write_text(source)
+        importlib.invalidate_caches()
+        importlib.reload(mods[f"mcflow_test_{op}"])
+
+    def source(op: str) -> str:
+        return (mod_dir / f"mcflow_test_{op}.py").read_text()
+
+    yield SimpleNamespace(LOG=log_mod.LOG, rewrite=rewrite, source=source)
+    for n in names:
+        sys.modules.pop(n, None)
