@@ -78,7 +78,7 @@ def _to_py(node: yaml.Node, file: str, lines: dict, path: tuple) -> Any:
                 raise SpecError(f"duplicate key '{key}'; each key may appear once", file,
                                 k.start_mark.line + 1, path[1] if len(path) > 1 and path[0] == "nodes" else None)
             out[key] = _to_py(v, file, lines, path + (key,))
-            lines.setdefault(path + (key,), k.start_mark.line + 1)
+            lines[path + (key,)] = k.start_mark.line + 1  # errors point at the key's line
         return out
     if isinstance(node, yaml.SequenceNode):
         return [_to_py(v, file, lines, path + (i,)) for i, v in enumerate(node.value)]
@@ -323,4 +323,4 @@ def _style(raw: Any, sets: list, nodes: dict, ops: dict, file: str, lines: dict,
         return stylelib.validate(style, schema)
     except stylelib.StyleError as e:
         sline = lines.get(("style",) + tuple(e.path.split(".")), line) if e.path else line
-        raise SpecError(f"style: {e}", file, sline) from None
+        raise SpecError(str(e), file, sline) from None

@@ -1,0 +1,6 @@
+# expect: 07_wrong_type.yaml:6: node 'source': param 'width' must be int, got 'wide'
+mcflow: 1
+nodes:
+  source:
+    op: solid
+    params: {width: wide}

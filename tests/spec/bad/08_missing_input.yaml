@@ -1,0 +1,5 @@
+# expect: 08_missing_input.yaml:5: node 'comp': missing input 'layer' for op 'composite'
+mcflow: 1
+nodes:
+  source: {op: solid}
+  comp: {op: composite, inputs: {frames: source}}
