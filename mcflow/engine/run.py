@@ -137,7 +137,8 @@ class Runner:
             if ann is File and v is not None:
                 p = Path(v).absolute()
                 if not p.exists():
-                    raise RunError(f"node '{node}': param '{k}': file not found: {v}")
+                    raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
+                                   f"param '{k}': file not found: {v} (relative paths start at {Path.cwd()})")
                 out[k] = {"path": str(p), "content": self.store.file_hash(p)}
             elif ann is OutPath and v is not None:
                 out[k] = str(Path(v).absolute())
@@ -150,11 +151,11 @@ class Runner:
         spec = self.graph.nodes[name]
         op = self.op_of(name)
         params = resolved_params(op, spec)
+        canon = self._canon(op, params, name)
         for k, v in params.items():
             if op.params[k].annotation in (File, OutPath) and isinstance(v, str):
                 params[k] = str(Path(v).absolute())
         style = {s: self.graph.style.get(s, {}) for s in op.style}
-        canon = self._canon(op, params, name)
         inputs = [[i.name, data.get(spec.inputs.get(i.name, ""), None)] for i in op.inputs]
         if not op.per_frame:
             for s, sec in style.items():
