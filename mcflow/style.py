@@ -1,0 +1,572 @@
+"""Style presets, ``--set`` overrides, keyframes and their interpolation over time.
+
+A *style* is a plain nested dict ``{section: {param: value}}`` (sections such as ``streak``,
+``ghost``, ``echo``, ``select``, ``deform``). A value is either plain (a number, a bool, a string,
+or a list of numbers such as an RGB colour in 0..1) or a *keyframe list*
+``[{frame: 0, value: 2}, {frame: 90, value: 8, ease: smooth}]``. Keyframes let a style move
+through the paper's parameter space over time (Sec. 5: "interpolating between points in this
+parameter space, gradually changing the appearance of motion cues over time").
+
+Interpolation rules
+-------------------
+- The ease on keyframe k governs the segment from keyframe k-1 to k: ``linear`` (the default)
+  lerps, ``smooth`` uses smoothstep ``3u^2 - 2u^3``, ``hold`` keeps keyframe k-1's value up to
+  (not including) frame k.
+- Before the first keyframe the first value applies; after the last, the last value.
+- Lists of numbers interpolate component-wise.
+- Result type depends on the keyframe list, never on t (so a frame's resolved params hash the
+  same way whatever frame it is): numeric keyframes give floats, except when every value is an
+  int (or list of ints) and every keyframe after the first is ``hold``, which gives ints. Bools
+  and strings never interpolate: they always step like ``hold``.
+
+This module is pure: stdlib and PyYAML only, no engine imports.
+"""
+
+from __future__ import annotations
+
+import bisect
+import copy
+import difflib
+import math
+import operator
+from collections.abc import Iterable
+from pathlib import Path
+
+import yaml
+
+from mcflow.resources import data_dir
+
+EASES = ("linear", "smooth", "hold")
+_KEYFRAME_KEYS = ("frame", "value", "ease")
+_MISSING = object()
+
+
+class StyleError(ValueError):
+    """A style is missing, malformed or invalid; ``str(e)`` is one line saying where and how to fix.
+
+    ``path`` is the dotted parameter (``"streak.width"``) or None; ``file`` and ``line`` are set
+    when the problem was found in a YAML file.
+    """
+
+    def __init__(self, message: str, path: str | None = None):
+        super().__init__(message)
+        self.message, self.path = message, path
+        self.file: str | None = None
+        self.line: int | None = None
+        self.item: int | None = None  # keyframe index, so a loader can point at its line
+
+    def __str__(self) -> str:
+        where = f"{self.file}:{self.line}: " if self.line else f"{self.file}: " if self.file else ""
+        return where + (f"style.{self.path}: " if self.path else "") + self.message
+
+    def __reduce__(self):
+        # Keep path/file/line across process-pool pickling.
+        return (type(self), (self.message, self.path), self.__dict__)
+
+
+def _suggest(word, options) -> str:
+    match = difflib.get_close_matches(str(word), [str(o) for o in options], n=1, cutoff=0.6)
+    return f" (did you mean {match[0]!r}?)" if match else ""
+
+
+def _is_num(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _kind(v) -> str | None:
+    """Describe a plain value's type (used for 'mixed types' checks), or None if not plain."""
+    if isinstance(v, bool):
+        return "true/false"
+    if _is_num(v):
+        return "a number"
+    if isinstance(v, str):
+        return "a string"
+    if isinstance(v, (list, tuple)) and all(_is_num(c) for c in v):
+        return f"a list of {len(v)} numbers"
+    return None
+
+
+def _finite(v) -> bool:
+    return all(math.isfinite(c) for c in (v if isinstance(v, (list, tuple)) else [v])
+               if isinstance(c, float))
+
+
+def _looks_like_keyframes(value) -> bool:
+    # Any dict inside a list means the user meant keyframes; check_keyframes says what is wrong.
+    return isinstance(value, list) and any(isinstance(k, dict) for k in value)
+
+
+def is_keyframes(value) -> bool:
+    """True if ``value`` is a non-empty list of dicts each having ``frame`` and ``value``."""
+    return (isinstance(value, list) and len(value) > 0
+            and all(isinstance(k, dict) and "frame" in k and "value" in k for k in value))
+
+
+def _kf_error(message: str, path: str | None, item: int) -> StyleError:
+    err = StyleError(message, path)
+    err.item = item
+    return err
+
+
+def check_keyframes(value, path: str) -> None:
+    """Raise StyleError unless ``value`` is a well-formed keyframe list.
+
+    Checks: a non-empty list of mappings; only the keys frame, value, ease; integer frames in
+    strictly increasing order; a known ease; one value type throughout (all numbers, all
+    true/false, all strings, or all lists of the same length), finite numbers; bools and strings
+    only with ``ease: hold`` (or no ease).
+    """
+    if not isinstance(value, list) or not value:
+        raise StyleError("a keyframe list must be a non-empty list like "
+                         "[{frame: 0, value: 2}, {frame: 90, value: 8}]", path)
+    prev = first_kind = None
+    for i, k in enumerate(value):
+        at = f"keyframe {i + 1}"
+        if not isinstance(k, dict):
+            raise _kf_error(f"{at} is {k!r}, not a mapping; write {{frame: F, value: V}}", path, i)
+        for key in k:
+            if key not in _KEYFRAME_KEYS:
+                raise _kf_error(f"{at} has unknown key {key!r}{_suggest(key, _KEYFRAME_KEYS)}; "
+                                "keyframe keys are frame, value and ease", path, i)
+        for key in ("frame", "value"):
+            if key not in k:
+                raise _kf_error(f"{at} has no {key!r}; write {{frame: F, value: V}}", path, i)
+        frame = k["frame"]
+        if not isinstance(frame, int) or isinstance(frame, bool):
+            raise _kf_error(f"{at}: frame must be an integer frame index, got {frame!r}", path, i)
+        if prev is not None and frame <= prev:
+            raise _kf_error(f"{at}: frame {frame} is not after frame {prev}; keyframe frames "
+                            "must strictly increase", path, i)
+        prev = frame
+        ease = k.get("ease", "linear")
+        if ease not in EASES:
+            raise _kf_error(f"{at}: unknown ease {ease!r}{_suggest(ease, EASES)}; "
+                            "use linear, smooth or hold", path, i)
+        v = k["value"]
+        kind = _kind(v)
+        if kind is None:
+            raise _kf_error(f"{at}: value {v!r} cannot be keyframed; use a number, true/false, "
+                            "a string or a list of numbers", path, i)
+        if not _finite(v):
+            raise _kf_error(f"{at}: value {v!r} is not a finite number", path, i)
+        if first_kind is not None and kind != first_kind:
+            raise _kf_error(f"{at}: value {v!r} is {kind} but keyframe 1 is {first_kind}; "
+                            "all keyframes of one parameter need the same type", path, i)
+        first_kind = kind
+        if i > 0 and "ease" in k and ease != "hold" and kind in ("true/false", "a string"):
+            raise _kf_error(f"{at}: {kind} values cannot be interpolated with ease {ease}; "
+                            "use ease: hold or leave ease out", path, i)
+
+
+def _keeps_ints(keyframes) -> bool:
+    def all_int(v):
+        items = v if isinstance(v, (list, tuple)) else [v]
+        return all(isinstance(c, int) and not isinstance(c, bool) for c in items)
+
+    return (all(all_int(k["value"]) for k in keyframes)
+            and all(k.get("ease", "linear") == "hold" for k in keyframes[1:]))
+
+
+def _mix(a, b, w: float) -> float:
+    if a == b:
+        return float(a)
+    # Clamped so rounding can never step outside the two keyframe values.
+    lo, hi = (a, b) if a < b else (b, a)
+    return float(min(max(a + (b - a) * w, lo), hi))
+
+
+def _as_result(v, ints: bool):
+    if isinstance(v, (bool, str)):
+        return v
+    cast = int if ints else float
+    return [cast(c) for c in v] if isinstance(v, (list, tuple)) else cast(v)
+
+
+def _value_at(value, t, path):
+    if _looks_like_keyframes(value):
+        check_keyframes(value, path)
+    if not is_keyframes(value):
+        return value
+    t = operator.index(t)
+    frames = [k["frame"] for k in value]
+    i = bisect.bisect_right(frames, t)  # value[i-1].frame <= t < value[i].frame
+    if i == 0 or i == len(value):
+        v = value[min(i, len(value) - 1)]["value"]
+    else:
+        a, b = value[i - 1], value[i]
+        ease = b.get("ease", "linear")
+        va, vb = a["value"], b["value"]
+        if ease == "hold" or t == a["frame"] or isinstance(va, (bool, str)):
+            v = va
+        else:
+            u = (t - a["frame"]) / (b["frame"] - a["frame"])
+            w = u * u * (3.0 - 2.0 * u) if ease == "smooth" else u
+            v = [_mix(x, y, w) for x, y in zip(va, vb)] if isinstance(va, (list, tuple)) \
+                else _mix(va, vb, w)
+    return _as_result(v, _keeps_ints(value))
+
+
+def value_at(value, t: int):
+    """Evaluate a parameter at frame ``t``.
+
+    Parameters
+    ----------
+    value : plain value or keyframe list
+        A plain value is returned as it is.
+    t : int
+        Frame index.
+
+    Returns
+    -------
+    The keyframed value at ``t`` (float, list of floats, or int/bool/str per the module rules).
+    """
+    return _value_at(value, t, None)
+
+
+def _sections(style, what="style"):
+    if not isinstance(style, dict):
+        raise StyleError(f"a {what} must be a mapping of sections like "
+                         f"{{streak: {{width: 4}}}}, got {style!r}")
+    for section, params in style.items():
+        if params is not None and not isinstance(params, dict):
+            raise StyleError(f"section {section!r} must be a mapping of parameters like "
+                             f"{section}: {{width: 4}}, got {params!r}", str(section))
+        yield section, params or {}
+
+
+def resolve(style: dict, t: int) -> dict:
+    """Return ``style`` with every keyframed value evaluated at frame ``t`` (a new plain dict)."""
+    return {s: {p: copy.deepcopy(_value_at(v, t, f"{s}.{p}")) for p, v in params.items()}
+            for s, params in _sections(style)}
+
+
+def _leaves(style):
+    return {(s, p): v for s, params in _sections(style) for p, v in params.items()}
+
+
+def changed_params(old: dict, new: dict) -> list[str]:
+    """Dotted names (``"streak.width"``) of the params whose values differ between two styles."""
+    a, b = _leaves(old), _leaves(new)
+    keys = sorted(set(a) | set(b), key=lambda k: (str(k[0]), str(k[1])))
+    return [f"{s}.{p}" for s, p in keys if a.get((s, p), _MISSING) != b.get((s, p), _MISSING)]
+
+
+def changed_frames(old, new, frames: Iterable[int]) -> list[int]:
+    """Frames at which ``old`` and ``new`` evaluate differently.
+
+    Works on single values (plain or keyframes) and on whole style dicts; a param present on
+    only one side counts as changed everywhere.
+
+    Parameters
+    ----------
+    old, new : value, keyframe list, or style dict
+    frames : iterable of int
+        Frame indices to test, e.g. ``range(n_frames)``.
+
+    Returns
+    -------
+    list of int
+        The frames of ``frames`` (in their order) where ``value_at(old, t) != value_at(new, t)``.
+    """
+    if isinstance(old, dict) and isinstance(new, dict):
+        a, b = _leaves(old), _leaves(new)
+        pairs = [(a.get(k, _MISSING), b.get(k, _MISSING)) for k in set(a) | set(b)
+                 if a.get(k, _MISSING) != b.get(k, _MISSING)]
+    else:
+        pairs = [(old, new)] if old != new else []
+    if not pairs:
+        return []
+
+    def at(v, t):
+        return v if v is _MISSING else value_at(v, t)
+
+    return [t for t in frames if any(at(x, t) != at(y, t) for x, y in pairs)]
+
+
+def frame_ranges(frames: Iterable[int]) -> list[tuple[int, int]]:
+    """Compress frame indices into inclusive runs: [1, 2, 3, 7] -> [(1, 3), (7, 7)]."""
+    runs: list[tuple[int, int]] = []
+    for f in sorted(set(frames)):
+        if runs and f == runs[-1][1] + 1:
+            runs[-1] = (runs[-1][0], f)
+        else:
+            runs.append((f, f))
+    return runs
+
+
+def format_ranges(ranges: Iterable[tuple[int, int]]) -> str:
+    """Write runs as ``"40-80, 95"`` (an empty string when there are none)."""
+    return ", ".join(f"{a}" if a == b else f"{a}-{b}" for a, b in ranges)
+
+
+def is_time_varying(value) -> bool:
+    """True for a keyframe list holding at least two distinct values."""
+    return is_keyframes(value) and any(k["value"] != value[0]["value"] for k in value)
+
+
+def _check_value(value, path: str) -> None:
+    if _looks_like_keyframes(value):
+        check_keyframes(value, path)
+    elif _kind(value) is None:
+        raise StyleError(f"{value!r} is not a style value; use a number, true/false, a string, "
+                         "a list of numbers, or keyframes [{frame: 0, value: ...}, ...]", path)
+    elif not _finite(value):
+        raise StyleError(f"{value!r} is not a finite number", path)
+
+
+def merge(base: dict, override: dict) -> dict:
+    """Section-wise deep merge: params of ``override`` replace those of ``base``; a new dict."""
+    out = {s: copy.deepcopy(params) for s, params in _sections(base)}
+    for section, params in _sections(override):
+        out.setdefault(section, {}).update(copy.deepcopy(params))
+    return out
+
+
+def set_value(style: dict, dotted: str, value) -> dict:
+    """Return a copy of ``style`` with ``dotted`` (``"streak.width"``) set to ``value``.
+
+    ``value`` is a Python value (the caller parses ``--set`` text, e.g. with ``yaml.safe_load``).
+    """
+    parts = dotted.split(".")
+    if len(parts) != 2 or not all(parts):
+        raise StyleError(f"{dotted!r} is not section.param; write e.g. --set style.streak.width=6")
+    _check_value(value, dotted)
+    out = merge(style, {})
+    out.setdefault(parts[0], {})[parts[1]] = copy.deepcopy(value)
+    return out
+
+
+def _type_name(default) -> str:
+    if isinstance(default, (list, tuple)):
+        return f"a list of {len(default)} numbers" if default else "a list of numbers"
+    names = ((bool, "true or false"), (int, "an integer"), (float, "a number"), (str, "a string"))
+    return next((n for t, n in names if isinstance(default, t)), f"a {type(default).__name__}")
+
+
+def _int_list(default) -> bool:
+    return bool(default) and all(isinstance(c, int) and not isinstance(c, bool) for c in default)
+
+
+def _coerce(value, default, path: str, what: str = ""):
+    """Check ``value`` against the type of ``default``; return it normalised (ints -> floats)."""
+    ok, hint, out = False, "", value
+    if default is None:
+        _check_value(value, path)
+        return copy.deepcopy(value)
+    if isinstance(default, bool):
+        ok = isinstance(value, bool)
+    elif isinstance(default, int):
+        ok = isinstance(value, int) and not isinstance(value, bool)
+        if _is_num(value):
+            hint = "; write a whole number"
+    elif isinstance(default, float):
+        ok = _is_num(value) and _finite(value)
+        out = float(value) if ok else value
+    elif isinstance(default, str):
+        ok = isinstance(value, str)
+        if isinstance(value, bool):
+            hint = "; YAML reads bare yes/no/on/off/true/false as booleans, so quote the word"
+    elif isinstance(default, (list, tuple)):
+        ok = (isinstance(value, (list, tuple)) and all(_is_num(c) for c in value)
+              and _finite(value) and (not default or len(value) == len(default)))
+        if ok:
+            ints = _int_list(default)
+            ok = not ints or all(isinstance(c, int) for c in value)
+            out = [c if ints else float(c) for c in value]
+    else:
+        ok = isinstance(value, type(default))
+    if not ok:
+        raise StyleError(f"{what}expected {_type_name(default)} (default {default!r}), "
+                         f"got {value!r}{hint}", path)
+    return out
+
+
+def _validate_param(value, default, path: str):
+    if not _looks_like_keyframes(value):
+        return _coerce(value, default, path)
+    check_keyframes(value, path)
+    keyframes = []
+    for i, k in enumerate(value):
+        kf = {"frame": k["frame"],
+              "value": _coerce(k["value"], default, path, f"keyframe {i + 1}: ")}
+        if "ease" in k:
+            kf["ease"] = k["ease"]
+        keyframes.append(kf)
+    int_typed = (isinstance(default, int) and not isinstance(default, bool)) or (
+        isinstance(default, (list, tuple)) and _int_list(default))
+    if int_typed and not _keeps_ints(keyframes):
+        raise StyleError("takes whole numbers, so its keyframes cannot be interpolated; "
+                         "add ease: hold to every keyframe after the first", path)
+    return keyframes
+
+
+def validate(style: dict, schema: dict) -> dict:
+    """Check ``style`` against ``schema`` and return the full style with defaults filled in.
+
+    Parameters
+    ----------
+    style : dict
+        ``{section: {param: value}}``; values plain or keyframe lists.
+    schema : dict
+        ``{section: {param: default}}``; the default's type is the param's type (a float param
+        accepts ints; a list default requires a list of the same length; None accepts any value).
+
+    Returns
+    -------
+    dict
+        A new style holding every schema section and param. Numbers given for float params are
+        stored as floats (also inside keyframes), so ``6`` and ``6.0`` hash alike downstream.
+    """
+    given = dict(_sections(style))
+    for section in given:
+        if section not in schema:
+            raise StyleError(f"unknown style section {section!r}{_suggest(section, schema)}; "
+                             f"sections are: {', '.join(map(str, schema))}", str(section))
+    out = {}
+    for section, defaults in schema.items():
+        params = given.get(section, {})
+        for p in params:
+            if p not in defaults:
+                hint = _suggest(p, defaults)
+                elsewhere = [f"{s}.{p}" for s in schema if p in schema[s]]
+                if not hint and elsewhere:
+                    hint = f" (did you mean {elsewhere[0]!r}?)"
+                raise StyleError(f"unknown parameter {p!r} in section {section!r}{hint}; "
+                                 f"its parameters are: {', '.join(map(str, defaults))}",
+                                 f"{section}.{p}")
+        out[section] = {
+            p: _validate_param(params[p], d, f"{section}.{p}") if p in params else copy.deepcopy(d)
+            for p, d in defaults.items()}
+    return out
+
+
+def preset_names() -> list[str]:
+    """Names of the style presets shipped in ``styles/`` (file stems, sorted)."""
+    return sorted(p.stem for p in data_dir("styles").glob("*.yaml"))
+
+
+def _find(ref: str, relative_to: Path | None) -> Path:
+    if not ref.endswith((".yaml", ".yml")) and "/" not in ref and "\\" not in ref:
+        path = data_dir("styles") / f"{ref}.yaml"
+        if not path.is_file():
+            names = preset_names()
+            raise StyleError(f"no style preset named {ref!r}{_suggest(ref, names)}; presets are: "
+                             f"{', '.join(names)} (or give the path of a .yaml file)")
+        return path
+    path = Path(ref).expanduser()
+    if not path.is_absolute() and relative_to is not None:
+        base = Path(relative_to)
+        path = (base.parent if base.is_file() else base) / path
+    if not path.is_file():
+        hint = ""
+        if Path(ref).stem in preset_names():
+            hint = f"; for the preset write {Path(ref).stem!r} without folder or suffix"
+        raise StyleError(f"style file {str(path)!r} not found{hint}")
+    return path
+
+
+def _line_of(node, keys) -> int | None:
+    """1-based line of the YAML node reached through ``keys`` (mapping keys or list indices)."""
+    line = None
+    for key in keys:
+        if isinstance(node, yaml.MappingNode):
+            match = [(k, v) for k, v in node.value if k.value == str(key)]
+            if not match:
+                break
+            knode, node = match[-1]
+            line = knode.start_mark.line + 1
+        elif isinstance(node, yaml.SequenceNode) and isinstance(key, int) and key < len(node.value):
+            node = node.value[key]
+            line = node.start_mark.line + 1
+        else:
+            break
+    return line
+
+
+def _at(err: StyleError, file: Path, line: int | None) -> StyleError:
+    if err.file is None:
+        err.file, err.line = str(file), line
+    return err
+
+
+def _read(path: Path) -> tuple[dict, yaml.Node | None]:
+    try:
+        text = path.read_text(encoding="utf-8")
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except OSError as e:
+        raise _at(StyleError(f"cannot read style file: {e.strerror}"), path, None) from None
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        problem = getattr(e, "problem", None) or str(e)
+        raise _at(StyleError(f"not valid YAML: {problem}"), path,
+                  mark.line + 1 if mark else None) from None
+    if data is None:
+        return {}, node
+    if not isinstance(data, dict):
+        raise _at(StyleError("a style file must be a mapping of sections, like "
+                             "'streak: {width: 4}'"), path, 1)
+    # PyYAML keeps the last of duplicated keys silently; a style edit would then be ignored.
+    for mapping in [node] + [v for _, v in node.value if isinstance(v, yaml.MappingNode)]:
+        seen: dict[str, int] = {}
+        for k, _ in mapping.value:
+            if not isinstance(k, yaml.ScalarNode):
+                continue
+            if k.value in seen:
+                raise _at(StyleError(f"{k.value!r} is given twice (also on line {seen[k.value]});"
+                                     " keep one"), path, k.start_mark.line + 1)
+            seen[k.value] = k.start_mark.line + 1
+    return data, node
+
+
+def _load(ref: str, relative_to: Path | None, chain: tuple[Path, ...]) -> dict:
+    path = _find(ref, relative_to)
+    key = path.resolve()
+    if key in chain:
+        names = " -> ".join(p.name for p in chain[chain.index(key):] + (key,))
+        raise StyleError(f"style files inherit in a cycle ({names}); remove one of the base: lines")
+    data, node = _read(path)
+    has_base, base_ref = "base" in data, data.pop("base", None)
+    try:
+        style = {s: dict(params) for s, params in _sections(data, "style file")}
+        for section, params in style.items():
+            for p, v in params.items():
+                if not isinstance(p, str):
+                    raise StyleError(f"parameter name {p!r} must be a word", str(section))
+                try:
+                    _check_value(v, f"{section}.{p}")
+                except StyleError as e:
+                    keys = [section, p] + ([e.item] if e.item is not None else [])
+                    raise _at(e, path, _line_of(node, keys)) from None
+    except StyleError as e:
+        raise _at(e, path, _line_of(node, [e.path.split(".")[0]] if e.path else [])) from None
+    if not has_base:
+        return style
+    try:
+        if not isinstance(base_ref, str) or not base_ref:
+            raise StyleError(f"base: must name a preset or a .yaml file, got {base_ref!r}")
+        base = _load(base_ref, path.parent, chain + (key,))
+    except StyleError as e:
+        raise _at(e, path, _line_of(node, ["base"])) from None
+    return merge(base, style)
+
+
+def load_style(ref: str, *, relative_to: Path | None = None) -> dict:
+    """Load a style: a preset name (``"streaks"``) or the path of a YAML file.
+
+    Parameters
+    ----------
+    ref : str
+        A bare name is a preset in ``styles/``; anything ending in ``.yaml``/``.yml`` or holding
+        a slash is a file path.
+    relative_to : pathlib.Path, optional
+        Folder (or a file, whose folder is used) that a relative path is taken from; the current
+        directory when None. A file's own ``base:`` is taken relative to that file.
+
+    Returns
+    -------
+    dict
+        ``{section: {param: value}}``, the ``base:`` chain deep-merged beneath the file's own
+        sections. Keyframes are checked; types are checked later by :func:`validate`.
+    """
+    return _load(ref, relative_to, ())

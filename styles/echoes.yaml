@@ -1,0 +1,12 @@
+# echoes: futurist echoes of the whole feature rather than its trailing edge (Fig. 4 E, G).
+base: default
+streak:
+  opacity: 0.0
+ghost:
+  enabled: false
+echo:
+  enabled: true
+  count: 4
+  interval: 5
+  opacity: 0.6
+  decay: 0.7
