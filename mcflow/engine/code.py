@@ -23,11 +23,24 @@ _SKIP = ("mcflow.engine",)
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 
+_ROOT = Path(__file__).resolve().parents[1]  # the mcflow package folder
+
+
 def _module_file(name: str) -> Path | None:
+    """The source file of a module, found without importing it (or its package)."""
+    parts = name.split(".")
+    if parts[0] == "mcflow":
+        base = _ROOT.joinpath(*parts[1:])
+        for cand in (base.with_suffix(".py"), base / "__init__.py"):
+            if cand.is_file():
+                return cand
+        return None
     mod = sys.modules.get(name)
     origin = getattr(getattr(mod, "__spec__", None), "origin", None)
     if origin:
         return Path(origin) if origin.endswith(".py") else None
+    if len(parts) > 1:
+        return None  # finding it would import its parent package; ops outside mcflow are imported already
     try:
         spec = importlib.util.find_spec(name)
     except (ImportError, ValueError):

@@ -55,8 +55,6 @@ def encode(value: Any) -> bytes:
 
 def decode(data: bytes | memoryview) -> Any:
     """Decode bytes made by :func:`encode`.  Arrays are read-only views of ``data``."""
-    import numpy as np
-
     mv = memoryview(data)
     if bytes(mv[: len(MAGIC)]) != MAGIC:
         raise CodecError("not an mcflow value (bad magic)")
@@ -67,6 +65,8 @@ def decode(data: bytes | memoryview) -> Any:
         raise CodecError(f"bad header: {e}") from None
     start = _round_up(len(MAGIC) + 8 + hlen)
     arrays = []
+    if header["arrays"]:
+        import numpy as np  # only values holding arrays need it (keeps no-op runs light)
     for m in header["arrays"]:
         dt = np.dtype(m["dtype"])
         if dt.hasobject:

@@ -7,8 +7,6 @@ for :class:`ProcessExecutor` (top-level functions, plain data).
 
 from __future__ import annotations
 
-import concurrent.futures as cf
-import multiprocessing
 from typing import Callable, Iterable, Iterator, Protocol
 
 
@@ -41,6 +39,8 @@ class ThreadExecutor:
     shares_process = True
 
     def __init__(self, jobs: int = 2):
+        import concurrent.futures as cf
+
         self.jobs = max(1, jobs)
         self._pool = cf.ThreadPoolExecutor(self.jobs)
 
@@ -57,6 +57,9 @@ class ProcessExecutor:
     shares_process = False
 
     def __init__(self, jobs: int = 2):
+        import concurrent.futures as cf
+        import multiprocessing
+
         self.jobs = max(1, jobs)
         self._pool = cf.ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context("spawn"))
 

@@ -204,8 +204,8 @@ class Runner:
             rep.seconds += time.perf_counter() - t0
 
     def _check_value(self, rec: Record) -> None:
-        if rec.kind == "value":  # small analysis values: verified on every hit, not only on read
-            load_value(self.store, rec.data)
+        if rec.kind == "value":  # small analysis values: checksum verified on every hit, not only on read
+            self.store.get_blob(rec.data)
 
     def _outputs_intact(self, rec: Record) -> bool:
         for path, digest in (rec.extra or {}).get("outputs", {}).items():

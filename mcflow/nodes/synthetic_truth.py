@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..engine.node import node
 from .synthetic import SynthClip
 
@@ -11,6 +9,8 @@ from .synthetic import SynthClip
 @node()
 def synthetic_truth(source) -> dict:
     """Ground-truth centroid path per feature of a ``synthetic`` source (stands in for ``track``)."""
+    import numpy as np
+
     if not isinstance(source, SynthClip):
         raise ValueError("synthetic_truth needs a `synthetic` source; use `track` on real video")
     truth = source.scene().truth
