@@ -28,6 +28,7 @@ def write_video(frames: Frames, *, path: OutPath = "out.mp4", crf: int = 18, aud
     h, w = first.shape[:2]
     fps, tb = _rate(info)
     out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
     if out.suffix:
         writer = VideoWriter(out, w, h, fps, time_base=tb, crf=crf,
                              audio_from=info.get("audio") if audio else None)
@@ -51,6 +52,7 @@ def write_layer(layer: Frames, *, path: OutPath = "cues.mov", codec: str = "pror
     first = layer.get(0)
     h, w = first.shape[:2]
     fps, tb = _rate(info)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     with LayerWriter(Path(path), w, h, fps, time_base=tb, codec=codec) as writer, progress(n) as bar:
         for t in range(n):
             writer.write(first if t == 0 else layer.get(t))

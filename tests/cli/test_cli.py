@@ -70,7 +70,6 @@ def test_style_keyframe_explain_names_the_frame_range(workdir, capsys):
 
 
 def test_output_option_export_graph_and_cache(workdir, capsys):
-    os.makedirs("x", exist_ok=True)
     assert main(["run", str(DEMO), *SMALL, "-o", "x/out.mp4", "-q"]) == 0
     assert (workdir / "x" / "out.mp4").exists() and not (workdir / "demo.mp4").exists()
     assert main(["export", str(DEMO), "track", *SMALL, "-o", "track.json"]) == 0

@@ -1,0 +1,19 @@
+# Style parameters interpolated over time (paper Sec. 5: "interpolating between points in
+# this parameter space"): the streaks start thin and white, grow wide and turn orange by
+# frame 45 (smoothstep), then snap back to thin at frame 70 (hold); whole-number params
+# such as the streak length (frames) step with `ease: hold`.
+# Like demo.yaml, `track` reads the synthetic scene's ground truth until the tracker lands.
+mcflow: 1
+description: synthetic bounce with keyframed streak width, colour and length
+style:
+  base: streaks
+  streak:
+    width:    [{frame: 0, value: 3}, {frame: 45, value: 12, ease: smooth}, {frame: 70, value: 3, ease: hold}]
+    color:    [{frame: 0, value: [1.0, 1.0, 1.0]}, {frame: 45, value: [1.0, 0.55, 0.1]}]
+    duration: [{frame: 0, value: 8}, {frame: 30, value: 16, ease: hold}, {frame: 60, value: 24, ease: hold}]
+nodes:
+  source:    {op: synthetic, params: {scene: bounce, frames: 90, seed: 2}}
+  track:     {op: synthetic_truth, inputs: {source: source}}
+  render:    {op: render, inputs: {frames: source, track: track}}
+  composite: {op: composite, inputs: {frames: source, layer: render}}
+  write:     {op: write_video, inputs: {frames: composite}, params: {path: keyframes.mp4}}
