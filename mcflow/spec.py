@@ -249,11 +249,13 @@ def _check_node(n: NodeSpec, nodes: dict, ops: dict, file: str, lines: dict) -> 
                 stylelib.check_keyframes(v, f"{n.name}.{k}")
             except stylelib.StyleError as e:
                 raise SpecError(str(e), file, line, n.name) from None
-            bad = [kf["value"] for kf in v if not check_value(kf["value"], ann)]
+            bad = [(kf["value"], f" (keyframe at frame {kf['frame']})") for kf in v
+                   if not check_value(kf["value"], ann)]
         else:
-            bad = [] if check_value(v, ann) else [v]
+            bad = [] if check_value(v, ann) else [(v, "")]
         if bad:
-            raise SpecError(f"param '{k}' must be {type_name(ann)}, got {bad[0]!r}", file, line, n.name)
+            raise SpecError(f"param '{k}' must be {type_name(ann)}, got {bad[0][0]!r}{bad[0][1]}",
+                            file, line, n.name)
     for p in op.params.values():
         if p.required and p.name not in n.params:
             raise SpecError(f"missing param '{p.name}' ({type_name(p.annotation)}) for op '{n.op}'; "

@@ -72,7 +72,7 @@ def explain(runner: Runner) -> list[Verdict]:
             verdicts.append(v)
             continue
         rec = planned.record
-        if rec is not None and (not op.sink or runner._outputs_intact(rec)):
+        if rec is not None and (not op.sink or runner.outputs_intact(rec)):
             known[name] = rec.data
             verdicts.append(Verdict(name, "cached"))
             continue

@@ -132,7 +132,7 @@ def node(name: str | None = None, *, per_frame: bool = False, style: dict | None
 
 def _make_op(name, fn, per_frame, style, shaders, version) -> Op:
     sig = inspect.signature(fn)
-    hints = typing.get_type_hints(fn)
+    hints = typing.get_type_hints(fn, include_extras=True)
     inputs: list[Input] = []
     params: dict[str, Param] = {}
     inject: dict[str, str] = {}

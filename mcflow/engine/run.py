@@ -14,6 +14,7 @@ recognised with one lookup.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -188,7 +189,7 @@ class Runner:
             planned = self.planned[name] = self.plan(name, self.data)
             rep = report.nodes.setdefault(name, NodeReport())
             rep.key = planned.key
-            hit = planned.record is not None and (not op.sink or self._outputs_intact(planned.record))
+            hit = planned.record is not None and (not op.sink or self.outputs_intact(planned.record))
             if hit:
                 self._check_value(planned.record)
                 self.store.touch(planned.key)
@@ -207,7 +208,7 @@ class Runner:
         if rec.kind == "value":  # small analysis values: checksum verified on every hit, not only on read
             self.store.get_blob(rec.data)
 
-    def _outputs_intact(self, rec: Record) -> bool:
+    def outputs_intact(self, rec: Record) -> bool:
         for path, digest in (rec.extra or {}).get("outputs", {}).items():
             try:
                 if self.store.file_hash(path) != digest:
@@ -226,12 +227,8 @@ class Runner:
         kwargs = dict(planned.params)
         for pname, what in op.inject.items():
             kwargs[pname] = planned.style if what == "style" else self.progress.bind(name)
-        try:
+        with _user_errors(name, op):
             out = op.fn(*args, **kwargs)
-        except CorruptEntry:
-            raise
-        except (ValueError, FileNotFoundError, OSError) as e:
-            raise RunError(f"node '{name}' ({op.name}): {e}") from e
         blob = encode(out)
         refs = tuple(tuple(r) for r in out.__mcflow_refs__()) if hasattr(out, "__mcflow_refs__") else ()
         extra = None
@@ -270,12 +267,13 @@ class Runner:
             executor = SerialExecutor()  # one GL context per process: threads cannot share it
         bar = self.progress.bar(name, len(missing))
         try:
-            for results in executor.map(compute_frames, tasks):
-                for t, digest, size in results:
-                    self.store.put_record(Record(planned.frame_keys[t], digest, "frame"))
-                    digests[t], sizes[t] = digest, size
-                    report.events.append(("frame", name, t))
-                bar.update(len(results))
+            with _user_errors(name, op):
+                for results in executor.map(compute_frames, tasks):
+                    for t, digest, size in results:
+                        self.store.put_record(Record(planned.frame_keys[t], digest, "frame"))
+                        digests[t], sizes[t] = digest, size
+                        report.events.append(("frame", name, t))
+                    bar.update(len(results))
         finally:
             bar.close()
         first_input = next(i for i in op.inputs if i.kind == "frame")
@@ -307,3 +305,16 @@ class Runner:
                            "inputs": {k: self.data[v] for k, v in spec.inputs.items()},
                            "frames": len(planned.frame_keys) if planned.frame_keys else None}
         self.store.put_json("runs", self.manifest_name(), {"graph": str(self.graph.path), "nodes": nodes})
+
+
+
+@contextlib.contextmanager
+def _user_errors(name: str, op: Op):
+    """An op's ValueError/OSError becomes a :class:`RunError` naming the node: ops raise those
+    for bad input, by convention.  Cache damage passes through, to be recomputed."""
+    try:
+        yield
+    except CorruptEntry:
+        raise
+    except (ValueError, OSError) as e:
+        raise RunError(f"node '{name}' ({op.name}): {e}") from e

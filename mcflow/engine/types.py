@@ -6,13 +6,34 @@ import types
 import typing
 from typing import Any
 
+from dataclasses import dataclass
+
 from .node import File, OutPath
+
+
+@dataclass(frozen=True)
+class Range:
+    """Annotation metadata: ``Annotated[float, Range(0, 1)]`` bounds a number (inclusive)."""
+
+    lo: float | None = None
+    hi: float | None = None
+
+    def ok(self, v: Any) -> bool:
+        return (self.lo is None or v >= self.lo) and (self.hi is None or v <= self.hi)
+
+    def __str__(self) -> str:
+        lo = "-inf" if self.lo is None else f"{self.lo:g}"
+        hi = "inf" if self.hi is None else f"{self.hi:g}"
+        return f"in [{lo}, {hi}]"
 
 
 def type_name(ann: Any) -> str:
     """A short human name for an annotation: ``float``, ``list[int]``, ``'a' | 'b'``, ..."""
     if ann is Any:
         return "any value"
+    if typing.get_origin(ann) is typing.Annotated:
+        base, *meta = typing.get_args(ann)
+        return " ".join([type_name(base)] + [str(m) for m in meta if isinstance(m, Range)])
     if ann in (File, OutPath):
         return "path"
     if ann is type(None):
@@ -32,6 +53,9 @@ def check_value(value: Any, ann: Any) -> bool:
     """True if a YAML-loaded ``value`` fits ``ann`` (an int is accepted for a float)."""
     if ann is Any:
         return True
+    if typing.get_origin(ann) is typing.Annotated:
+        base, *meta = typing.get_args(ann)
+        return check_value(value, base) and all(m.ok(value) for m in meta if isinstance(m, Range))
     if ann in (File, OutPath, str):
         return isinstance(value, str)
     if ann is bool:
@@ -69,6 +93,8 @@ def check_value(value: Any, ann: Any) -> bool:
 
 def coerce(value: Any, ann: Any) -> Any:
     """Normalise a checked value: ints become floats where a float is declared."""
+    if typing.get_origin(ann) is typing.Annotated:
+        return coerce(value, typing.get_args(ann)[0])
     if ann is float and isinstance(value, int) and not isinstance(value, bool):
         return float(value)
     origin = typing.get_origin(ann)

@@ -20,7 +20,7 @@ import av
 import cv2
 import numpy as np
 
-from mcflow.io.video import (_BT709, _RANGE_JPEG, _RANGE_MPEG, _WRITE_FLAGS, VideoInfo, VideoReader,
+from mcflow.io.video import (_BT709, Writer, _RANGE_JPEG, _RANGE_MPEG, _WRITE_FLAGS, VideoInfo, VideoReader,
                              VideoWriter, _AtomicContainer)
 
 __all__ = ["ImageSequenceReader", "PngSequenceWriter", "LayerWriter", "unpremultiply",
@@ -107,7 +107,7 @@ class ImageSequenceReader:
         self.close()
 
 
-class PngSequenceWriter:
+class PngSequenceWriter(Writer):
     """RGB or RGBA uint8 frames to ``path/00000.png``, ``00001.png``, ...; each file appears atomically.
 
     The folder holds one sequence: on ``close``, numbered PNGs that this writer did not write
@@ -176,14 +176,6 @@ class PngSequenceWriter:
         if self._made and not any(self.path.iterdir()):
             self.path.rmdir()
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, exc_type, exc, tb):
-        if exc_type is None:
-            self.close()
-        else:
-            self.abort()
 
 
 def unpremultiply(layer: np.ndarray) -> np.ndarray:
@@ -246,7 +238,7 @@ class MovLayerEncoder(_AtomicContainer):
         self._encode(vf)
 
 
-class LayerWriter:
+class LayerWriter(Writer):
     """A premultiplied RGBA cue layer written for compositing in After Effects / Nuke.
 
     ``path`` ending in ``.mov``: ProRes 4444 with alpha (``codec="prores_ks"``, yuva444p10le,
@@ -286,14 +278,6 @@ class LayerWriter:
     def abort(self) -> None:
         self._out.abort()
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, exc_type, exc, tb):
-        if exc_type is None:
-            self.close()
-        else:
-            self.abort()
 
 
 def open_frames(path: str | os.PathLike, fps=None) -> VideoReader | ImageSequenceReader:

@@ -226,7 +226,26 @@ class VideoReader:
         self.close()
 
 
-class _AtomicContainer:
+class Writer:
+    """A writer used in ``with``: closed (finished) on success, aborted (no file left) on error."""
+
+    def close(self) -> None:
+        raise NotImplementedError
+
+    def abort(self) -> None:
+        raise NotImplementedError
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+
+class _AtomicContainer(Writer):
     """One video stream written to a temporary name next to ``path``; ``close`` fsyncs and renames."""
 
     def __init__(self, path, width: int, height: int, fps: Fraction, time_base: Fraction | None,
@@ -312,14 +331,6 @@ class _AtomicContainer:
             pass
         self._tmp.unlink(missing_ok=True)
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, exc_type, exc, tb):
-        if exc_type is None:
-            self.close()
-        else:
-            self.abort()
 
     def __del__(self):
         # Never closed (no `with`, an exception on the way): leave no hidden temporary file behind.

@@ -9,9 +9,10 @@ smaller and more transparent back in time, from ``G(g(t))`` to
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
 from ..engine.node import Frame, Style, node
+from ..engine.types import Range
 
 
 _RENDERERS: dict = {}
@@ -27,14 +28,12 @@ def _renderer(width: int, height: int):
 
 
 @node(per_frame=True, style={"streak": {}}, shaders=("disc",))
-def render(t, frames: Frame, track, *, opacity: float = 1.0, style: Style) -> Any:
+def render(t, frames: Frame, track, *, opacity: Annotated[float, Range(0, 1)] = 1.0, style: Style) -> Any:
     """Streak lines for frame t as a premultiplied RGBA layer; `opacity` scales every cue (0..1)."""
     import numpy as np
 
     from ..cues.streaks import streak_discs
 
-    if not 0.0 <= opacity <= 1.0:
-        raise ValueError(f"opacity must be within 0..1, got {opacity}")
     h, w = frames.shape[:2]
     centers, radii, colors, holes = [], [], [], []
     for feat in track["features"].values():

@@ -102,7 +102,7 @@ def test_version_and_help(capsys):
 def test_ops_lists_params(capsys):
     assert main(["ops"]) == 0
     out = capsys.readouterr().out
-    assert "render (per frame)" in out and "opacity: float (default 1.0)" in out
+    assert "render (per frame)" in out and "opacity: float in [0, 1] (default 1.0)" in out
 
 
 def test_missing_input_file_is_a_user_error(workdir, capsys):

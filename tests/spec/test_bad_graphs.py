@@ -37,7 +37,8 @@ def test_bad_graph(path, workdir, capsys):
     ("rendr.opacity=0.5", "no node 'rendr' (did you mean 'render'?)"),
     ("render.opacity", "expected NAME.PARAM=VALUE"),
     ("style.streak.widht=3", "did you mean 'width'"),
-    ("render.opacity=high", "param 'opacity' must be float, got 'high'"),
+    ("render.opacity=high", "param 'opacity' must be float in [0, 1], got 'high'"),
+    ("render.opacity=1.5", "param 'opacity' must be float in [0, 1], got 1.5"),
 ])
 def test_bad_overrides(item, message, workdir, capsys):
     demo = Path(__file__).resolve().parents[2] / "graphs" / "demo.yaml"
