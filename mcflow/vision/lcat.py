@@ -1,0 +1,45 @@
+"""The linear conformal affine transform (LCAT) of the paper's Eq. (1).
+
+``M(s, theta, u, v) = T(u, v) R(theta) S(s)``: a uniform scale, then a
+rotation, then a translation, as a homogeneous 3x3 matrix.  It is exactly the
+4-DOF family ``cv2.estimateAffinePartial2D`` estimates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def lcat_matrix(s: float, theta: float, u: float, v: float) -> np.ndarray:
+    """The 3x3 matrix of an LCAT.
+
+    Parameters
+    ----------
+    s : float
+        Uniform scale (> 0).
+    theta : float
+        Rotation in radians (counter-clockwise in x-right/y-down pixel axes means clockwise on screen).
+    u, v : float
+        Translation in pixels.
+
+    Returns
+    -------
+    (3, 3) float64 ``T(u, v) @ R(theta) @ S(s)``.
+    """
+    c, sn = np.cos(theta) * s, np.sin(theta) * s
+    return np.array([[c, -sn, u], [sn, c, v], [0.0, 0.0, 1.0]])
+
+
+def lcat_params(m: np.ndarray) -> tuple[float, float, float, float]:
+    """(s, theta, u, v) of a 2x3 or 3x3 similarity matrix (the inverse of :func:`lcat_matrix`)."""
+    a, b = float(m[0, 0]), float(m[1, 0])
+    return float(np.hypot(a, b)), float(np.arctan2(b, a)), float(m[0, 2]), float(m[1, 2])
+
+
+def apply(m: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Apply a 3x3 matrix (LCAT or homography) to (N, 2) points; returns (N, 2) float64."""
+    p = np.asarray(pts, np.float64).reshape(-1, 2)
+    h = p @ m[:2, :2].T + m[:2, 2]
+    if m.shape[0] == 3 and not np.allclose(m[2], [0, 0, 1]):  # a projective homography
+        h = h / (p @ m[2, :2] + m[2, 2])[:, None]
+    return h

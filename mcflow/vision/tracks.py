@@ -1,0 +1,81 @@
+"""What the tracker produces: one :class:`FeatureTrack` per feature."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .lcat import apply, lcat_matrix
+
+
+@dataclass(frozen=True)
+class FeatureTrack:
+    """A tracked feature over a whole clip of ``T`` frames.
+
+    Coordinates: *compensated* means the pixel grid of the camera reference
+    frame (``camera.homographies[t]`` maps frame t -> reference); *image* means
+    frame t's own pixels.
+
+    Attributes
+    ----------
+    name : str
+    frame : int
+        The frame ``F`` the user outlined the feature in.
+    contour_ref : (N, 2) float32
+        The (shrink-wrapped) outline at frame F, compensated coordinates.
+    lcat : (T, 4) float64
+        (s, theta, u, v) per frame: ``lcat_matrix(*lcat[t])`` maps frame-F compensated points
+        to frame-t compensated points (identity at F). Interpolated where occluded.
+    confidence : (T,) float64
+        ``L_t = exp(-lambda E_t)`` in [0, 1] (1 at F).
+    error : (T,) float64
+        ``E_t`` of Eq. (2) (mean squared hue/saturation difference) at the final estimate.
+    occluded : (T,) bool
+        ``L_t < threshold``: the LCAT there is interpolated between the unoccluded neighbours.
+    """
+
+    name: str
+    frame: int
+    contour_ref: np.ndarray
+    lcat: np.ndarray
+    confidence: np.ndarray
+    error: np.ndarray
+    occluded: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.lcat)
+
+    def matrix(self, t: int) -> np.ndarray:
+        """(3, 3) LCAT of frame t."""
+        return lcat_matrix(*self.lcat[t])
+
+    def contour(self, t: int, homography: np.ndarray | None = None) -> np.ndarray:
+        """(N, 2) contour at frame t: compensated, or image coordinates of frame t when the
+        frame's ``homography`` (frame t -> reference) is given."""
+        c = apply(self.matrix(t), self.contour_ref)
+        if homography is not None:
+            c = apply(np.linalg.inv(homography), c)
+        return c.astype(np.float32)
+
+    def centroid_ref(self) -> np.ndarray:
+        """(T, 2) area centroid per frame, compensated coordinates."""
+        c0 = polygon_centroid(self.contour_ref)
+        return np.stack([apply(self.matrix(t), c0[None])[0] for t in range(len(self))])
+
+    def centroid(self, homographies: np.ndarray) -> np.ndarray:
+        """(T, 2) area centroid per frame in image coordinates of each frame."""
+        ref = self.centroid_ref()
+        return np.stack([apply(np.linalg.inv(homographies[t]), ref[t][None])[0] for t in range(len(self))])
+
+
+def polygon_centroid(poly: np.ndarray) -> np.ndarray:
+    """(2,) area centroid of a simple polygon (N, 2); the vertex mean if its area is ~0."""
+    p = np.asarray(poly, np.float64)
+    x, y = p[:, 0], p[:, 1]
+    x1, y1 = np.roll(x, -1), np.roll(y, -1)
+    cross = x * y1 - x1 * y
+    a = cross.sum() / 2.0
+    if abs(a) < 1e-9:
+        return p.mean(axis=0)
+    return np.array([((x + x1) * cross).sum() / (6 * a), ((y + y1) * cross).sum() / (6 * a)])
