@@ -31,7 +31,7 @@ def main() -> None:
     for name, arr in (("float32 contiguous", rng.random(25_000_000, dtype=np.float32)),
                       ("uint8 image stack", rng.integers(0, 255, (100, 1000, 1000), dtype=np.uint8)),
                       ("float64 Fortran order (C copy)", np.asfortranarray(rng.random((3536, 3536)))),):
-        secs = best(lambda: hash_struct(arr))
+        secs = best(lambda arr=arr: hash_struct(arr))
         rows.append({"case": name, "bytes": arr.nbytes, "seconds": secs, "gb_per_s": arr.nbytes / secs / 1e9})
     print(f"{'case':26} {'MB':>8} {'ms':>8} {'GB/s':>7}")
     for r in rows:

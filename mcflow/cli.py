@@ -74,6 +74,19 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("cache", help="show the cache's size and entry count", description="Show the cache's size "
                    "and entry count.")
     sub.add_parser("ops", help="list the ops and their params", description="List the ops and their params.")
+    y = sub.add_parser("synth", help="write a synthetic clip with its outlines and ground truth",
+                       description="Write a synthetic clip (bounce, pendulum, crossing) as video, with the frame-0 "
+                       "outlines as JSON (for `track`) and the exact ground truth as JSON.")
+    y.add_argument("scene", choices=("bounce", "pendulum", "crossing"))
+    y.add_argument("-o", "--output", default="clip.mp4", help="video file, or a folder for PNG frames")
+    y.add_argument("--outlines", default="outlines.json", help="outlines JSON to write")
+    y.add_argument("--truth", default=None, help="ground-truth JSON to write (optional)")
+    y.add_argument("--frames", type=int, default=90)
+    y.add_argument("--size", default="640x360", help="WIDTHxHEIGHT")
+    y.add_argument("--camera", choices=("static", "pan", "panzoom"), default="static")
+    y.add_argument("--lighting", type=float, default=0.0, help="lighting ramp amplitude (0.3 = 30 %%)")
+    y.add_argument("--noise", type=float, default=0.0, help="sensor noise sigma, 8-bit levels")
+    y.add_argument("--seed", type=int, default=0)
     d = sub.add_parser("demo", help="run the shipped demo graph (writes demo.mp4)",
                        description="Run the shipped demo graph on a synthetic bouncing ball; writes demo.mp4.")
     d.add_argument("-o", "--output", metavar="OUT", help="output video (default demo.mp4)")
@@ -174,6 +187,8 @@ def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
         st = _store(args).stats()
         print(f"{st['root']}: {st['records']} entries, {st['blobs']} blobs, {st['bytes'] / 1e6:.1f} MB")
         return 0
+    if cmd == "synth":
+        return _synth(args)
     if cmd == "ops":
         from .engine.node import load_ops
         from .engine.types import type_name
@@ -229,3 +244,35 @@ def _export(args) -> int:
     else:
         Path(args.output).write_text(text + "\n", encoding="utf-8")
     return 0
+
+
+def _synth(args) -> int:
+    from fractions import Fraction
+
+    from .export import to_jsonable
+    from .io import VideoInfo, write_video
+    from .synth import make_scene
+
+    try:
+        w, h = (int(x) for x in args.size.lower().split("x"))
+    except ValueError:
+        raise UserError(f"--size {args.size!r}: expected WIDTHxHEIGHT, e.g. 640x360") from None
+    try:
+        scene = make_scene(args.scene, width=w, height=h, frames=args.frames, seed=args.seed, camera=args.camera,
+                           lighting=args.lighting, noise=args.noise)
+    except ValueError as e:
+        raise UserError(str(e)) from None
+    fps = Fraction(scene.fps).limit_denominator(1001)
+    info = VideoInfo(width=w, height=h, frames=len(scene), fps=fps, time_base=1 / fps)
+    n = write_video(args.output, (scene.frame(t) for t in range(len(scene))), info)
+    feats = ",\n".join(f'    {json.dumps(k)}: {json.dumps(np_round(v))}' for k, v in scene.outlines.items())
+    Path(args.outlines).write_text(f'{{"frame": 0, "features": {{\n{feats}\n}}}}\n', encoding="utf-8")
+    if args.truth:
+        Path(args.truth).write_text(json.dumps(to_jsonable(scene.truth), indent=1) + "\n", encoding="utf-8")
+    print(f"wrote {args.output} ({n} frames, {w}x{h}), {args.outlines}" + (f", {args.truth}" if args.truth else ""))
+    return 0
+
+
+def np_round(points, digits: int = 2) -> list:
+    """An (N, 2) array as a list of [x, y] rounded to ``digits`` decimals."""
+    return [[round(float(x), digits), round(float(y), digits)] for x, y in points]

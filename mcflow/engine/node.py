@@ -91,7 +91,9 @@ class Op:
 
     @property
     def sink(self) -> bool:
-        return any(p.annotation is OutPath for p in self.params.values())
+        from .types import path_kind
+
+        return any(path_kind(p.annotation) == "out" for p in self.params.values())
 
     @property
     def summary(self) -> str:

@@ -23,12 +23,13 @@ from typing import Any
 from .. import style as stylelib
 from ..spec import Graph, resolved_params
 from .code import module_hash, shader_hash
-from .codec import decode, encode
+from .codec import encode
 from .executors import Executor, SerialExecutor
 from .frames import StoredFrames, set_active_store
 from .hashing import hash_struct
-from .node import File, Op, OutPath, load_ops
+from .node import Op, load_ops
 from .progress import ProgressFactory
+from .types import path_kind
 from .store import CorruptEntry, Record, Store, warn
 from .worker import FrameTask, compute_frames, load_value
 
@@ -134,14 +135,14 @@ class Runner:
     def _canon(self, op: Op, params: dict, node: str) -> dict:
         out = {}
         for k, v in params.items():
-            ann = op.params[k].annotation
-            if ann is File and v is not None:
+            kind = path_kind(op.params[k].annotation)
+            if kind == "file" and isinstance(v, str):
                 p = Path(v).absolute()
                 if not p.exists():
                     raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
                                    f"param '{k}': file not found: {v} (relative paths start at {Path.cwd()})")
                 out[k] = {"path": str(p), "content": self.store.file_hash(p)}
-            elif ann is OutPath and v is not None:
+            elif kind == "out" and isinstance(v, str):
                 out[k] = str(Path(v).absolute())
             else:
                 out[k] = v
@@ -154,7 +155,7 @@ class Runner:
         params = resolved_params(op, spec)
         canon = self._canon(op, params, name)
         for k, v in params.items():
-            if op.params[k].annotation in (File, OutPath) and isinstance(v, str):
+            if path_kind(op.params[k].annotation) and isinstance(v, str):
                 params[k] = str(Path(v).absolute())
         style = {s: self.graph.style.get(s, {}) for s in op.style}
         inputs = [[i.name, data.get(spec.inputs.get(i.name, ""), None)] for i in op.inputs]
@@ -235,7 +236,7 @@ class Runner:
         if op.sink:
             outs = {}
             for k, p in op.params.items():
-                if p.annotation is OutPath and planned.params.get(k):
+                if path_kind(p.annotation) == "out" and planned.params.get(k):
                     outs[planned.params[k]] = self.store.file_hash(planned.params[k])
             extra = {"outputs": outs}
         data = self.store.put_blob(blob)

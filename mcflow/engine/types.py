@@ -110,3 +110,17 @@ def coerce(value: Any, ann: Any) -> Any:
             if a is not type(None) and check_value(value, a):
                 return coerce(value, a)
     return value
+
+
+def path_kind(ann: Any) -> str | None:
+    """``"file"`` if ``ann`` is ``File`` (or a union holding it), ``"out"`` for ``OutPath``, else None."""
+    if ann is File:
+        return "file"
+    if ann is OutPath:
+        return "out"
+    if typing.get_origin(ann) in (typing.Union, types.UnionType, typing.Annotated):
+        for a in typing.get_args(ann):
+            k = path_kind(a)
+            if k:
+                return k
+    return None

@@ -36,12 +36,12 @@ def render(t, frames: Frame, track, *, opacity: Annotated[float, Range(0, 1)] = 
 
     h, w = frames.shape[:2]
     centers, radii, colors, holes = [], [], [], []
-    for feat in track["features"].values():
-        c, r, a = streak_discs(feat["center"], feat.get("visible"), t, feat["radius"], style["streak"])
+    for path, radius in _paths(track, t):
+        c, r, a = streak_discs(path, None, t, radius, style["streak"])
         centers.append(c)
         radii.append(r)
         colors.append(a)
-        holes.append((feat["center"][min(t, len(feat["center"]) - 1)], feat["radius"]))
+        holes.append((path[min(t, len(path) - 1)], radius))
     c = np.concatenate(centers) if centers else np.zeros((0, 2), np.float32)
     r = np.concatenate(radii) if radii else np.zeros(0, np.float32)
     col = np.concatenate(colors) if colors else np.zeros((0, 4), np.float32)
@@ -53,3 +53,19 @@ def render(t, frames: Frame, track, *, opacity: Annotated[float, Range(0, 1)] = 
         inside = (xx - cx) ** 2 + (yy - cy) ** 2 <= rad * rad
         layer[inside] = 0
     return layer
+
+
+def _paths(track, t: int):
+    """(centroid path in image pixels (T, 2), feature radius at t) per feature, from a `track` node's
+    TrackSet or from `synthetic_truth`."""
+    import numpy as np
+
+    from ..vision.tracks import TrackSet, polygon_area
+
+    if isinstance(track, TrackSet):
+        for ft in track.features.values():
+            r0 = float(np.sqrt(polygon_area(ft.contour_ref) / np.pi))
+            yield ft.centroid(track.homographies), r0 * float(ft.lcat[min(t, len(ft) - 1), 0])
+    else:
+        for feat in track["features"].values():
+            yield feat["center"], feat["radius"]

@@ -69,6 +69,13 @@ class FeatureTrack:
         return np.stack([apply(np.linalg.inv(homographies[t]), ref[t][None])[0] for t in range(len(self))])
 
 
+def polygon_area(poly: np.ndarray) -> float:
+    """Unsigned area (px^2) of a simple polygon (N, 2)."""
+    p = np.asarray(poly, np.float64)
+    x, y = p[:, 0], p[:, 1]
+    return float(abs((x * np.roll(y, -1) - np.roll(x, -1) * y).sum()) / 2.0)
+
+
 def polygon_centroid(poly: np.ndarray) -> np.ndarray:
     """(2,) area centroid of a simple polygon (N, 2); the vertex mean if its area is ~0."""
     p = np.asarray(poly, np.float64)
@@ -79,3 +86,40 @@ def polygon_centroid(poly: np.ndarray) -> np.ndarray:
     if abs(a) < 1e-9:
         return p.mean(axis=0)
     return np.array([((x + x1) * cross).sum() / (6 * a), ((y + y1) * cross).sum() / (6 * a)])
+
+
+@dataclass(frozen=True)
+class TrackSet:
+    """Every tracked feature of a clip, with the camera and the occlusion evidence.
+
+    ``evidence`` lists ``(occluder, occluded, count)``: how often feature
+    ``occluder`` was seen hiding feature ``occluded`` (Sec. 3.2); ``depth`` is
+    the depth code per feature derived from it (0 = nearest).
+    """
+
+    fps: float
+    width: int
+    height: int
+    homographies: np.ndarray
+    features: dict[str, FeatureTrack]
+    evidence: tuple[tuple[str, str, int], ...] = ()
+    depth: dict[str, int] | None = None
+
+    @property
+    def frames(self) -> int:
+        return int(len(self.homographies))
+
+    def to_json(self) -> dict:
+        """The export schema of ``mcflow export GRAPH track``."""
+        feats = {}
+        for name, ft in self.features.items():
+            cen = ft.centroid(self.homographies)
+            feats[name] = {"frames": [
+                {"t": t, "cx": float(cen[t, 0]), "cy": float(cen[t, 1]), "s": float(ft.lcat[t, 0]),
+                 "theta": float(ft.lcat[t, 1]), "u": float(ft.lcat[t, 2]), "v": float(ft.lcat[t, 3]),
+                 "occluded": bool(ft.occluded[t]), "confidence": float(ft.confidence[t])}
+                for t in range(len(ft))]}
+        return {"fps": float(self.fps), "frames": self.frames, "width": int(self.width),
+                "height": int(self.height), "features": feats,
+                "depth": {k: int(v) for k, v in (self.depth or {}).items()},
+                "camera": [h.tolist() for h in np.asarray(self.homographies, np.float64)]}

@@ -20,7 +20,6 @@ from mcflow.spec import load_graph
 
 REPO = Path(__file__).resolve().parents[2]
 GRAPHS = sorted(data_dir("graphs").glob("*.yaml"))
-SHORT = ["--set", "source.frames=12"]
 
 
 def test_there_are_example_graphs():
@@ -30,8 +29,14 @@ def test_there_are_example_graphs():
 @pytest.mark.slow
 @pytest.mark.parametrize("graph", GRAPHS, ids=[g.stem for g in GRAPHS])
 def test_example_graph_runs(graph, workdir):
-    assert main(["run", str(graph), *SHORT, "-q"]) == 0
-    g = load_graph(graph, ["source.frames=12"])
+    """Graphs on a synthetic source run as shipped; graphs on a video file run on `mcflow synth`'s clip,
+    which writes the graph's default clip.mp4 and outlines.json."""
+    synthetic = load_graph(graph).nodes["source"].op == "synthetic"
+    sets = ["source.frames=12"] if synthetic else []
+    if not synthetic:
+        assert main(["synth", "crossing", "--frames", "12", "--size", "320x180", "--camera", "pan"]) == 0
+    assert main(["run", str(graph), *[a for s in sets for a in ("--set", s)], "-q"]) == 0
+    g = load_graph(graph, sets)
     for name in g.order:
         op = g.op(name)
         if op.sink:

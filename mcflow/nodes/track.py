@@ -1,0 +1,41 @@
+"""Feature tracking (Sec. 3.1) and occlusion evidence (Sec. 3.2) from the user's outlines."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Any, Literal
+
+from ..engine.node import File, Frames, Progress, node
+
+
+@node()
+def track(frames: Frames, camera, *, outlines: File | dict, names: list[str] | None = None,
+          frame: int | None = None, shrink_wrap: bool = True, points: Literal["harris", "color"] = "harris",
+          threshold: float = 0.5, progress: Progress) -> Any:
+    """Per feature and frame an LCAT, contour, centroid, confidence and occluded flag, plus depth codes.
+
+    `outlines`: a JSON file {"frame": F, "features": {NAME: [[x, y], ...]}}, a mask PNG (1..N ids; `names`,
+    `frame`), or the same mapping inline.  `shrink_wrap` fits each polygon to the feature's edges first.
+    """
+    from ..depth.graph import depth_order
+    from ..vision.occlusion import occlusion_evidence
+    from ..vision.outlines import load_outlines, shrink_wrap as wrap
+    from ..vision.tracker import track_features
+    from ..vision.tracks import TrackSet
+
+    info = frames.info
+    size = (int(info["width"]), int(info["height"]))
+    out = load_outlines(outlines, names=names, frame=frame, image_size=size)
+    if not 0 <= out.frame < len(frames):
+        raise ValueError(f"the outlines are drawn on frame {out.frame}, outside the clip (0..{len(frames) - 1})")
+    polys = dict(out.features)
+    if shrink_wrap:
+        image = frames.get(out.frame)
+        polys = {k: wrap(image, p) for k, p in polys.items()}
+    homs = camera.homographies
+    feats = track_features(frames, homs, polys, out.frame, points=points, threshold=threshold, progress=progress)
+    evidence = occlusion_evidence(frames, homs, feats, progress=progress)
+    codes, _, _ = depth_order(evidence, list(feats))
+    fps = float(Fraction(info.get("fps") or "30/1"))
+    return TrackSet(fps=fps, width=size[0], height=size[1], homographies=homs, features=feats,
+                    evidence=tuple((a, b, int(n)) for (a, b), n in sorted(evidence.items())), depth=codes)

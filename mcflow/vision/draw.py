@@ -1,0 +1,52 @@
+"""Drawing tracking results over frames (the overlay video)."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from .tracks import TrackSet
+
+_COLOURS = [(255, 200, 0), (0, 200, 255), (255, 80, 200), (120, 255, 80), (255, 120, 40), (160, 120, 255)]
+
+
+def draw_tracks(frame: np.ndarray, tracks: TrackSet, t: int, depth: dict[str, int]) -> np.ndarray:
+    """Each feature's contour (solid when visible, thin when occluded), centroid, name, depth code and L_t.
+
+    Parameters
+    ----------
+    frame : (H, W, 3) uint8 RGB
+        Frame ``t``.
+    tracks : TrackSet
+    t : int
+    depth : dict
+        Depth code per feature (0 = nearest).
+
+    Returns
+    -------
+    (H, W, 3) uint8 RGB, a new image.
+    """
+    out = np.ascontiguousarray(frame).copy()
+    h = tracks.homographies[t]
+    for i, (name, ft) in enumerate(sorted(tracks.features.items())):
+        col = _COLOURS[i % len(_COLOURS)]
+        occluded = bool(ft.occluded[t])
+        contour = ft.contour(t, h)
+        pts = np.round(contour * 4).astype(np.int32).reshape(-1, 1, 2)
+        cv2.polylines(out, [pts], True, col, 1 if occluded else 2, cv2.LINE_AA, shift=2)
+        c = _centroid_at(ft, t, h)
+        cx, cy = int(round(c[0])), int(round(c[1]))
+        cv2.drawMarker(out, (cx, cy), col, cv2.MARKER_CROSS, 10, 2, cv2.LINE_AA)
+        label = f"{name} d{depth.get(name, '?')} L{ft.confidence[t]:.2f}" + (" occluded" if occluded else "")
+        cv2.putText(out, label, (cx + 8, cy - 8), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 3, cv2.LINE_AA)
+        cv2.putText(out, label, (cx + 8, cy - 8), cv2.FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv2.LINE_AA)
+    cv2.putText(out, f"t={t}", (8, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
+    return out
+
+
+def _centroid_at(ft, t: int, homography: np.ndarray) -> np.ndarray:
+    from .lcat import apply
+    from .tracks import polygon_centroid
+
+    ref = apply(ft.matrix(t), polygon_centroid(ft.contour_ref)[None])
+    return apply(np.linalg.inv(homography), ref)[0]

@@ -1,0 +1,51 @@
+"""graphs/track.yaml end to end on a synthetic clip it has never seen: export schema and accuracy."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mcflow.cli import main
+
+REPO = Path(__file__).resolve().parents[2]
+TRACK = REPO / "graphs" / "track.yaml"
+
+FRAME_KEYS = {"t", "cx", "cy", "s", "theta", "u", "v", "occluded", "confidence"}
+
+
+@pytest.mark.slow
+def test_track_graph_exports_the_schema_and_tracks_the_crossing(workdir):
+    assert main(["synth", "crossing", "-o", "c.mp4", "--outlines", "o.json", "--truth", "truth.json",
+                 "--frames", "48", "--size", "480x270", "--camera", "pan", "--lighting", "0.2",
+                 "--noise", "2", "--seed", "3"]) == 0
+    sets = ["--set", "source.path=c.mp4", "--set", "track.outlines=o.json"]
+    assert main(["run", str(TRACK), *sets, "-q"]) == 0
+    for out in ("track_overlay.mp4", "camera.png", "depth.png"):
+        assert (workdir / out).stat().st_size > 0, out
+    assert main(["export", str(TRACK), "track", *sets, "-o", "tracks.json"]) == 0
+    js = json.loads((workdir / "tracks.json").read_text())
+    assert set(js) == {"fps", "frames", "width", "height", "features", "depth", "camera"}
+    assert (js["frames"], js["width"], js["height"], js["fps"]) == (48, 480, 270, 30.0)
+    assert len(js["camera"]) == 48 and np.asarray(js["camera"]).shape == (48, 3, 3)
+    assert set(js["features"]) == {"ball", "box"}
+    for feat in js["features"].values():
+        assert len(feat["frames"]) == 48
+        assert set(feat["frames"][0]) == FRAME_KEYS
+        assert [f["t"] for f in feat["frames"]] == list(range(48))
+    truth = json.loads((workdir / "truth.json").read_text())
+    assert js["depth"] == truth["depth"], "the box passes in front of the ball"
+    for name in ("ball", "box"):
+        est = np.array([[f["cx"], f["cy"]] for f in js["features"][name]["frames"]])
+        gt = np.asarray(truth["center"][name])
+        vis = np.asarray(truth["visible"][name])
+        err = np.linalg.norm(est - gt, axis=1)
+        assert np.median(err[vis > 0.8]) <= 1.0, (name, np.median(err[vis > 0.8]))
+        assert np.percentile(err[vis > 0.8], 95) <= 3.0
+        hidden = vis < 0.5
+        if hidden.any():
+            assert np.median(err[hidden]) <= 3.0
+            occ = np.array([f["occluded"] for f in js["features"][name]["frames"]])
+            assert occ[hidden].mean() > 0.5, "the hidden stretch is flagged occluded"
