@@ -23,6 +23,7 @@ from typing import Any
 import yaml
 
 from . import style as stylelib
+from .presets import load_style
 from .engine.node import Op, load_ops
 from .engine.types import check_value, coerce, type_name
 
@@ -300,7 +301,7 @@ def _toposort(nodes: dict[str, NodeSpec], file: str, lines: dict) -> tuple[str, 
 def _style(raw: Any, sets: list, nodes: dict, ops: dict, file: str, lines: dict,
            path: Path | None) -> dict:
     # default.yaml is the full style schema; ops may add params of their own
-    schema: dict[str, dict] = {k: dict(v) for k, v in stylelib.load_style("default").items()}
+    schema: dict[str, dict] = {k: dict(v) for k, v in load_style("default").items()}
     for n in nodes.values():
         for section, params in ops[n.op].style.items():
             schema.setdefault(section, {}).update(params)
@@ -310,11 +311,11 @@ def _style(raw: Any, sets: list, nodes: dict, ops: dict, file: str, lines: dict,
         if raw is None:
             style: dict = {}
         elif isinstance(raw, str):
-            style = stylelib.load_style(raw, relative_to=base_dir)
+            style = load_style(raw, relative_to=base_dir)
         elif isinstance(raw, dict):
             body = dict(raw)
             base = body.pop("base", None)
-            style = stylelib.load_style(base, relative_to=base_dir) if base else {}
+            style = load_style(base, relative_to=base_dir) if base else {}
             style = stylelib.merge(style, body)
         else:
             raise SpecError("`style:` must name a preset or be a mapping of sections", file, line)

@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 
 from mcflow.resources import data_dir
-from mcflow.style import (StyleError, is_time_varying, load_style, preset_names, resolve,
-                          validate)
+from mcflow.presets import load_style, preset_names
+from mcflow.style import StyleError, is_time_varying, resolve, validate
 
 REQUIRED = {"default", "streaks", "ghosts", "blur", "echoes", "squash", "drag"}
 SECTIONS = {"streak", "ghost", "echo", "select", "deform"}
