@@ -49,6 +49,33 @@ _MATRIX = {1: "ITU709", 4: "FCC", 5: "ITU601", 6: "ITU601", 7: "SMPTE240M", 9: "
 _FORMATS = {".mp4": "mp4", ".m4v": "mp4", ".mov": "mov", ".mkv": "matroska"}
 
 
+def rgb_to_i420(rgb: np.ndarray) -> np.ndarray:
+    """(H, W, 3) uint8 RGB (H, W even) -> (3H/2, W) uint8 I420, BT.709 limited range.
+
+    Chroma is sited as H.264 and MPEG-2 expect ("left": co-sited with the even luma
+    columns, between the two rows): a [1 2 1]/4 filter across, a mean of two rows down.
+    swscale's RGB -> yuv420p averages pixel pairs instead (chroma between the columns),
+    which decoders then read half a pixel to the left: colour edges moved 0.5 px per
+    round trip.  Here they stay put.
+    """
+    f = rgb.astype(np.float32) * (1.0 / 255.0)
+    r, g, b = f[..., 0], f[..., 1], f[..., 2]
+    ey = 0.2126 * r + 0.7152 * g + 0.0722 * b
+    cb = (b - ey) / 1.8556
+    cr = (r - ey) / 1.5748
+    h, w = ey.shape
+    out = np.empty((h * 3 // 2, w), np.uint8)
+    out[:h] = np.clip(np.rint(16.0 + 219.0 * ey), 0, 255)
+    for i, c in enumerate((cb, cr)):
+        v = 0.5 * (c[0::2] + c[1::2])                      # rows 2j, 2j+1 -> between them
+        left = np.concatenate([v[:, :1], v[:, 1:-1:2]], axis=1) if w > 2 else v[:, :1]
+        sub = 0.25 * left + 0.5 * v[:, 0::2] + 0.25 * v[:, 1::2]   # columns 2k-1, 2k, 2k+1 -> at 2k
+        plane = np.clip(np.rint(128.0 + 224.0 * sub), 0, 255).astype(np.uint8).reshape(-1)
+        n = plane.size
+        out[h:].reshape(-1)[i * n:(i + 1) * n] = plane
+    return out
+
+
 @dataclass(frozen=True)
 class VideoInfo:
     """What a frame source is: size in pixels, exact frame count, frame rate, time base, audio.
@@ -402,10 +429,8 @@ class VideoWriter(_AtomicContainer):
         frame = self._check(frame, 3)
         if (self._pw, self._ph) != (self.width, self.height):
             frame = np.pad(frame, ((0, self._ph - self.height), (0, self._pw - self.width), (0, 0)), mode="edge")
-        vf = av.VideoFrame.from_ndarray(np.ascontiguousarray(frame), format="rgb24")
-        vf = self._sws.reformat(vf, format="yuv420p", src_colorspace="ITU709", dst_colorspace="ITU709",
-                                src_color_range=_RANGE_JPEG, dst_color_range=_RANGE_MPEG,
-                                dst_color_trc=_BT709, dst_color_primaries=_BT709, interpolation=_WRITE_FLAGS)
+        vf = av.VideoFrame.from_ndarray(rgb_to_i420(frame), format="yuv420p")
+        vf.colorspace, vf.color_range = _BT709, _RANGE_MPEG
         self._encode(vf)
 
     def abort(self) -> None:

@@ -224,3 +224,25 @@ def test_video_info_json_roundtrip():
     d = info.to_json()
     assert d["fps"] == "30000/1001" and d["time_base"] == "1/90000"
     assert VideoInfo.from_json(d) == info
+
+
+def test_colour_edges_do_not_move_through_yuv420(tmp_path):
+    """Chroma is sited where H.264 decoders expect it: a red/blue pattern keeps its phase."""
+    w, h, period = 128, 32, 16.0
+    x = np.arange(w)
+    wave = np.sin(2 * np.pi * x / period)
+    row = np.stack([128 + 80 * wave, np.full(w, 128.0), 128 - 80 * wave], 1)
+    img = np.repeat(row[None], h, 0).round().astype(np.uint8)
+    path = tmp_path / "chroma.mp4"
+    with VideoWriter(path, w, h, Fraction(30), crf=0) as wr:
+        wr.write(img)
+        wr.write(img)
+    with open_frames(path) as r:
+        out = r[0]
+
+    def phase(im):
+        d = im[h // 2, :, 0].astype(float) - im[h // 2, :, 2].astype(float)
+        return np.angle((d * np.exp(-2j * np.pi * x / period)).sum())
+
+    shift = -(phase(out) - phase(img)) / (2 * np.pi) * period
+    assert abs(shift) < 0.1, f"colour moved {shift:.3f} px"
