@@ -43,3 +43,28 @@ def apply(m: np.ndarray, pts: np.ndarray) -> np.ndarray:
     if m.shape[0] == 3 and not np.allclose(m[2], [0, 0, 1]):  # a projective homography
         h = h / (p @ m[2, :2] + m[2, 2])[:, None]
     return h
+
+
+def to_centered(params, center) -> np.ndarray:
+    """(log s, theta, cx, cy) of an LCAT, with the translation taken about ``center``.
+
+    The same transform as ``lcat_matrix(*params)``, written as ``x -> c' + s R (x - c)`` with
+    ``c`` the reference ``center`` (2,) and ``c' = M c`` its image: the translation is then the
+    motion of the feature's own centre, decoupled from the rotation (the form the tracker filters
+    and interpolates). Accepts (4,) or (T, 4) ``params``; returns float64 of the same shape.
+    """
+    p = np.asarray(params, np.float64)
+    s, th, u, v = np.moveaxis(p, -1, 0)
+    cx, cy = float(center[0]), float(center[1])
+    c, sn = np.cos(th) * s, np.sin(th) * s
+    return np.stack([np.log(s), th, c * cx - sn * cy + u, sn * cx + c * cy + v], axis=-1)
+
+
+def from_centered(q, center) -> np.ndarray:
+    """Inverse of :func:`to_centered`: (s, theta, u, v) from (log s, theta, cx, cy) about ``center``."""
+    q = np.asarray(q, np.float64)
+    ls, th, tx, ty = np.moveaxis(q, -1, 0)
+    s = np.exp(ls)
+    cx, cy = float(center[0]), float(center[1])
+    c, sn = np.cos(th) * s, np.sin(th) * s
+    return np.stack([s, th, tx - (c * cx - sn * cy), ty - (sn * cx + c * cy)], axis=-1)

@@ -37,13 +37,17 @@ def test_example_graph_runs(graph, workdir):
         assert main(["synth", "crossing", "--frames", "12", "--size", "320x180", "--camera", "pan"]) == 0
     assert main(["run", str(graph), *[a for s in sets for a in ("--set", s)], "-q"]) == 0
     g = load_graph(graph, sets)
+    from mcflow.engine.types import path_kind
+
     for name in g.order:
         op = g.op(name)
-        if op.sink:
-            out = Path(g.nodes[name].params["path"])
-            assert out.exists(), f"{graph.name}: {name} wrote nothing at {out}"
-            if out.is_dir():
-                assert len(list(out.glob("*.png"))) == 12
+        for k, p in op.params.items():
+            value = g.nodes[name].params.get(k, p.default)
+            if path_kind(p.annotation) == "out" and isinstance(value, str):
+                out = Path(value)
+                assert out.exists(), f"{graph.name}: {name} wrote nothing at {out}"
+                if out.is_dir():
+                    assert len(list(out.glob("*.png"))) == 12
 
 
 @pytest.mark.slow

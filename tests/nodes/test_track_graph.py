@@ -19,8 +19,8 @@ FRAME_KEYS = {"t", "cx", "cy", "s", "theta", "u", "v", "occluded", "confidence"}
 @pytest.mark.slow
 def test_track_graph_exports_the_schema_and_tracks_the_crossing(workdir):
     assert main(["synth", "crossing", "-o", "c.mp4", "--outlines", "o.json", "--truth", "truth.json",
-                 "--frames", "48", "--size", "480x270", "--camera", "pan", "--lighting", "0.2",
-                 "--noise", "2", "--seed", "3"]) == 0
+                 "--frames", "48", "--size", "480x270", "--camera", "pan", "--lighting", "0.3",
+                 "--noise", "2", "--seed", "0"]) == 0
     sets = ["--set", "source.path=c.mp4", "--set", "track.outlines=o.json"]
     assert main(["run", str(TRACK), *sets, "-q"]) == 0
     for out in ("track_overlay.mp4", "camera.png", "depth.png"):

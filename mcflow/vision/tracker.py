@@ -1,0 +1,437 @@
+"""The feature tracker of paper Sec. 3.1: :func:`track_features`.
+
+Per feature and frame: predict the LCAT with a Kalman filter (second-order motion), track the
+feature's interest points from the previous frame with pyramidal Lucas-Kanade, RANSAC an LCAT
+from the correspondences, refine it on Eq. (2) (:mod:`mcflow.vision.lcat_fit`), and fuse it into
+the filter with a measurement noise that grows as ``L_t = exp(-lambda E_t)`` falls. Frames where
+``L_t < threshold`` are occluded; their LCAT is finally interpolated between the nearest
+unoccluded frames on both sides (held at the filter's coasting estimate past the last one).
+
+Default lambda (scale-free, from the outline frame F alone): ``E_occ`` is the energy Eq. (2)
+gives when the feature's points are replaced by its surroundings (the points displaced by one
+feature diameter, in 8 directions, in frame F), ``E_self`` the energy of frame F against itself
+half a pixel off. ``lambda = 2 ln 2 / (E_self + E_occ)`` puts ``L = 0.5`` halfway between a
+matched and a fully replaced feature, i.e. at about half the feature hidden. Points that fall
+outside the image count ``E_occ`` each and ``L_t`` is capped by the fraction inside, so a feature
+mostly outside the frame is occluded too.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from .kalman import LcatKalman
+from .lcat import apply, from_centered
+from .lcat_fit import FeatureModel, centered_matrix, hs_image, lcat_to_centered, ransac_lcat, sample
+from .outlines import polygon_mask
+from .tracks import FeatureTrack, polygon_centroid
+
+_GRID_POINTS = 200        # interior points of Eq. (2) per feature
+_MAX_CORNERS = 60
+_LK = dict(winSize=(21, 21), maxLevel=3,
+           criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03))
+_FB_TOL = 1.5             # forward-backward LK disagreement (px) above which a point is dropped
+_CONFIDENT = 0.9         # L above which a start pose is trusted as it is
+_BLOCK = 16               # frames read at a time for the backward pass
+
+
+class _Feature:
+    """Everything tracked about one feature in one direction of time."""
+
+    def __init__(self, name, model, coarse, lk_ref, center, size, lam, q0, template):
+        self.name, self.model, self.coarse = name, model, coarse
+        self.lk_ref, self.center, self.size, self.lam = lk_ref, center, size, lam
+        self.template = template            # (hs crop, mask crop, crop origin, H_F) of frame F
+        self.win = int(np.clip(2 * int(size / 6) + 1, 9, 21))   # LK window, odd, ~ size / 3
+        self.kf = LcatKalman(q0)
+        self.q_prev = q0
+        self.coasting = 0                   # frames since the last confident estimate
+        self.q_good = q0                    # the last estimate with L >= _CONFIDENT
+
+
+def _frame_getter(frames):
+    return frames.get if hasattr(frames, "get") else frames.__getitem__
+
+
+def _mask_contour(mask: np.ndarray) -> np.ndarray:
+    cnts, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    c = max(cnts, key=cv2.contourArea)
+    c = cv2.approxPolyDP(c, 0.5, True)
+    return c.reshape(-1, 2).astype(np.float64)
+
+
+def _grid_points(mask: np.ndarray, n: int) -> np.ndarray:
+    ys, xs = np.nonzero(mask)
+    step = max(1, int(np.sqrt(len(xs) / n)))
+    keep = (xs % step == 0) & (ys % step == 0)
+    return np.stack([xs[keep], ys[keep]], axis=1).astype(np.float64)
+
+
+def _init_feature(name, poly_img, rgb, gray, hs_fine, h_ref, points, lam):
+    """Build the per-feature model at frame F. Returns (_Feature, contour_ref)."""
+    mask = polygon_mask(poly_img, (rgb.shape[1], rgb.shape[0]))  # outlines are shrink-wrapped upstream
+    contour_img = _mask_contour(mask)
+    contour_ref = apply(h_ref, contour_img)
+    center = polygon_centroid(contour_ref)
+    size = 2.0 * np.sqrt(max(mask.sum(), 1) / np.pi)          # equivalent diameter, image px
+    inner = cv2.erode(mask.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    if inner.sum() < 8:
+        inner = mask
+    grid_img = _grid_points(inner, _GRID_POINTS)
+    grid_ref = apply(h_ref, grid_img)
+    hs_coarse = hs_image(rgb, _coarse_sigma(size))
+    vals_f = hs_fine[grid_img[:, 1].astype(int), grid_img[:, 0].astype(int)]
+    vals_c = hs_coarse[grid_img[:, 1].astype(int), grid_img[:, 0].astype(int)]
+
+    # E_occ: the points displaced by one diameter (8 directions) sample the surroundings.
+    e_dirs = []
+    for a in np.arange(8) * np.pi / 4:
+        disp = grid_img + size * np.array([np.cos(a), np.sin(a)])
+        v, ok = sample(hs_fine, disp)
+        if ok.mean() > 0.5:
+            e_dirs.append(float(((v[ok] - vals_f[ok]) ** 2).sum(axis=1).mean()))
+    v, ok = sample(hs_fine, grid_img + 0.5)
+    e_self = float(((v[ok] - vals_f[ok]) ** 2).sum(axis=1).mean()) if ok.any() else 0.0
+    e_occ = float(np.mean(e_dirs)) if e_dirs else 0.1
+    e_occ = max(e_occ, 4.0 * e_self, 1e-4)
+    if lam is None:
+        lam = 2.0 * np.log(2.0) / (e_self + e_occ)
+
+    lk_mask = cv2.erode(mask.astype(np.uint8), np.ones((5, 5), np.uint8))
+    if points == "color":
+        lk_img = _color_points(hs_fine, mask)
+    else:
+        c = cv2.goodFeaturesToTrack(gray, _MAX_CORNERS, 0.01, max(3.0, size / 12), mask=lk_mask,
+                                    blockSize=5)
+        lk_img = np.zeros((0, 2)) if c is None else c.reshape(-1, 2).astype(np.float64)
+    if len(lk_img) < 8:   # a flat feature: let LK try a sparse grid too (flat points fail LK's test)
+        lk_img = np.vstack([lk_img, _grid_points(lk_mask.astype(bool) if lk_mask.any() else mask, 30)])
+    q0 = np.array([0.0, 0.0, center[0], center[1]])
+    ys, xs = np.nonzero(mask)
+    x0, y0 = max(xs.min() - 2, 0), max(ys.min() - 2, 0)
+    x1, y1 = xs.max() + 3, ys.max() + 3
+    template = (hs_fine[y0:y1, x0:x1].copy(), mask[y0:y1, x0:x1].astype(np.float32), (x0, y0), h_ref)
+    feat = _Feature(name, FeatureModel(grid_ref, vals_f, center, e_occ),
+                    FeatureModel(grid_ref, vals_c, center, e_occ), apply(h_ref, lk_img),
+                    center, size, lam, q0, template)
+    return feat, contour_ref
+
+
+def _coarse_sigma(size: float) -> float:
+    """Blur (px) of the coarse level, used when no correspondences guide the refinement."""
+    return max(2.0, 0.08 * size)
+
+
+def _color_points(hs: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Points from the colour distribution: feature pixels whose (hue, saturation) is rare in the
+    surrounding ring (ratio of the inside and ring histograms), thinned to a grid."""
+    ring = cv2.dilate(mask.astype(np.uint8), np.ones((15, 15), np.uint8)).astype(bool) & ~mask
+    bins = 16
+    idx = np.clip(((hs + 1.0) * 0.5 * bins).astype(int), 0, bins - 1)
+    code = idx[..., 0] * bins + idx[..., 1]
+    hin = np.bincount(code[mask], minlength=bins * bins) / max(mask.sum(), 1)
+    hout = np.bincount(code[ring], minlength=bins * bins) / max(ring.sum(), 1)
+    ratio = hin / (hin + hout + 1e-9)
+    distinct = mask & (ratio[code] > 0.7)
+    if distinct.sum() < 8:
+        distinct = mask
+    # The edges of the distinctive region carry the LK texture; keep a thin band plus a grid.
+    edge = distinct & ~cv2.erode(distinct.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+    return np.vstack([_grid_points(edge, 40), _grid_points(distinct, 20)])
+
+
+def _crop_corners(x0, y0, x1, y1):
+    return np.array([[x0, y0], [x1 - 1, y1 - 1]], float)
+
+
+def _crop(rgb, boxes, pad):
+    h, w = rgb.shape[:2]
+    x0 = int(max(np.floor(boxes[:, 0].min() - pad), 0))
+    y0 = int(max(np.floor(boxes[:, 1].min() - pad), 0))
+    x1 = int(min(np.ceil(boxes[:, 0].max() + pad) + 1, w))
+    y1 = int(min(np.ceil(boxes[:, 1].max() + pad) + 1, h))
+    return x0, y0, x1, y1
+
+
+def _lk(gray_prev, gray_cur, p0, p_init, win):
+    """Pyramidal LK of ``p0`` (N, 1, 2) from ``p_init``, with a forward-backward check.
+    Returns ((N,) bool good, (N, 2) positions in frame t)."""
+    if len(p0) == 0:
+        return np.zeros(0, bool), np.zeros((0, 2))
+    kw = dict(_LK, winSize=(win, win))
+    p1, st, _ = cv2.calcOpticalFlowPyrLK(gray_prev, gray_cur, p0, p_init.copy(),
+                                         flags=cv2.OPTFLOW_USE_INITIAL_FLOW, **kw)
+    pb, stb, _ = cv2.calcOpticalFlowPyrLK(gray_cur, gray_prev, p1, p0.copy(),
+                                          flags=cv2.OPTFLOW_USE_INITIAL_FLOW, **kw)
+    fb = np.linalg.norm((pb - p0).reshape(-1, 2), axis=1)
+    return (st.ravel() == 1) & (stb.ravel() == 1) & (fb < _FB_TOL), p1.reshape(-1, 2)
+
+
+def _lk_feature(gray_prev, gray_cur, p0, inits, win):
+    """:func:`_lk` of one feature's points from each of ``inits``, on crops of both frames around
+    the points (LK cost then scales with the feature, not the frame)."""
+    h, w = gray_prev.shape
+    allp = np.vstack([p0.reshape(-1, 2)] + [p.reshape(-1, 2) for p in inits])
+    pad = 2 * win + 8 * (1 << _LK["maxLevel"])
+    x0 = int(np.clip(np.floor(allp[:, 0].min()) - pad, 0, w - 1))
+    y0 = int(np.clip(np.floor(allp[:, 1].min()) - pad, 0, h - 1))
+    x1 = int(np.clip(np.ceil(allp[:, 0].max()) + pad, x0 + 1, w))
+    y1 = int(np.clip(np.ceil(allp[:, 1].max()) + pad, y0 + 1, h))
+    off = np.array([x0, y0], np.float32)
+    gp, gc = gray_prev[y0:y1, x0:x1], gray_cur[y0:y1, x0:x1]
+    out = []
+    for p in inits:
+        good, p1 = _lk(gp, gc, p0 - off, p - off, win)
+        out.append((good, p1 + off))
+    return out
+
+
+def _template_search(f, qp, rgb, h_cur, radius):
+    """Centred parameters with the translation found by matching the frame-F appearance, warped
+    to the predicted scale and rotation, over a window of ``radius`` px around the prediction
+    (image coordinates of frame t); None when the window leaves the image. This is what
+    re-acquires a feature after a collision the motion model did not foresee."""
+    hs_t, mk, (ox, oy), h_ref = f.template
+    a = np.linalg.inv(h_cur) @ centered_matrix(qp, f.center) @ h_ref
+    a = a / a[2, 2]
+    th, tw = hs_t.shape[:2]
+    corners = apply(a, np.array([[ox, oy], [ox + tw, oy], [ox, oy + th], [ox + tw, oy + th]], float))
+    lo = np.floor(corners.min(axis=0))
+    size = (np.ceil(corners.max(axis=0)) - lo + 1).astype(int)
+    if np.any(size < 4) or np.any(size > 2000):
+        return None
+    shift = np.array([[1.0, 0, -lo[0]], [0, 1.0, -lo[1]], [0, 0, 1]]) @ a @ \
+        np.array([[1.0, 0, ox], [0, 1.0, oy], [0, 0, 1]])
+    tmpl = cv2.warpAffine(hs_t, shift[:2], (int(size[0]), int(size[1])), flags=cv2.INTER_LINEAR)
+    tm = cv2.warpAffine(mk, shift[:2], (int(size[0]), int(size[1])), flags=cv2.INTER_LINEAR)
+    tm = (tm > 0.5).astype(np.float32)
+    if tm.sum() < 8:
+        return None
+    h, w = rgb.shape[:2]
+    r = int(np.ceil(min(radius, 2 * max(h, w))))
+    x0, y0 = max(int(lo[0]) - r, 0), max(int(lo[1]) - r, 0)
+    x1, y1 = min(int(lo[0]) + size[0] + r, w), min(int(lo[1]) + size[1] + r, h)
+    if x1 - x0 < size[0] or y1 - y0 < size[1]:
+        return None
+    search = hs_image(rgb[y0:y1, x0:x1], 1.0)
+    score = cv2.matchTemplate(search, tmpl, cv2.TM_SQDIFF, mask=cv2.merge([tm, tm]))
+    _, _, loc, _ = cv2.minMaxLoc(score)
+    d_img = np.array([x0 + loc[0] - lo[0], y0 + loc[1] - lo[1]], float)
+    c_img = apply(np.linalg.inv(h_cur), qp[None, 2:4])[0] + d_img
+    q = qp.copy()
+    q[2:4] = apply(h_cur, c_img[None])[0]
+    return q
+
+
+def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
+    """One frame for every feature; returns [(q, E, L)] in ``feats`` order."""
+    hinv_prev, hinv_cur = np.linalg.inv(h_prev), np.linalg.inv(h_cur)
+    preds = [f.kf.predict() for f in feats]
+    src = [apply(hinv_prev, _map(f.q_prev, f.center, f.lk_ref)) for f in feats]
+    guess = [apply(hinv_cur, _map(qp, f.center, f.lk_ref)) for f, qp in zip(feats, preds)]
+    out = []
+    for f, qp, p0, p_guess in zip(feats, preds, src, guess):
+        p0 = p0.astype(np.float32).reshape(-1, 1, 2)
+        p_guess = p_guess.astype(np.float32).reshape(-1, 1, 2)
+        # Two LK runs: from the Kalman prediction, and from zero image motion. The prediction is
+        # what carries a fast feature; zero motion is what survives a collision the second-order
+        # model did not foresee. RANSAC then decides.
+        cands, corrs = [qp], [(None, None)]
+        for good, p1 in _lk_feature(gray_prev, gray_cur, p0, [p_guess, p0], f.win):
+            dst = apply(h_cur, p1[good])
+            m_r, inl = ransac_lcat(f.lk_ref[good], dst, threshold=2.0)
+            if m_r is not None and inl.sum() >= 3:
+                q_r = lcat_to_centered(m_r, f.center)
+                q_r[1] = qp[1] + (q_r[1] - qp[1] + np.pi) % (2 * np.pi) - np.pi
+                cands.append(q_r)
+                corrs.append((f.lk_ref[good][inl], dst[inl]))
+        # One crop of frame t around every candidate pose, with room for the LM to move.
+        pts = np.vstack([apply(hinv_cur, _map(q, f.center, f.model.points)) for q in cands])
+        pad = 0.25 * f.size + 3.0 * float(np.max(f.kf.innovation_std()[2:])) + 6.0
+        x0, y0, x1, y1 = _crop(rgb, pts, pad)
+        if x1 - x0 < 2 or y1 - y0 < 2:   # entirely outside the image
+            q = f.kf.value
+            out.append((q, f.model.e_occ, 0.0))
+            f.coasting += 1
+            f.kf.x[:, 2] *= 0.7
+            f.kf.x[:, 1] *= 0.85
+            f.q_prev = q
+            continue
+        sub = rgb[y0:y1, x0:x1]
+        fine = hs_image(sub, 1.0)
+        org = (x0, y0)
+        es = [f.model.energy(q, fine, org, hinv_cur)[0] for q in cands]
+        best = int(np.argmin(es))
+        if np.exp(-f.lam * es[best]) < _CONFIDENT:   # no candidate matches well: search for it
+            radius = 0.5 * f.size + float(np.linalg.norm(f.kf.velocity[2:])) + \
+                3.0 * float(np.max(f.kf.innovation_std()[2:]))
+            q_s = _template_search(f, qp, rgb, h_cur, radius)
+            if q_s is not None:
+                pts = apply(hinv_cur, _map(q_s, f.center, f.model.points))
+                x0, y0, x1, y1 = _crop(rgb, np.vstack([pts, _crop_corners(x0, y0, x1, y1)]), pad)
+                sub = rgb[y0:y1, x0:x1]
+                fine = hs_image(sub, 1.0)
+                org = (x0, y0)
+                es = [f.model.energy(q, fine, org, hinv_cur)[0] for q in cands]
+                e_s = f.model.energy(q_s, fine, org, hinv_cur)[0]
+                best = int(np.argmin(es))
+                # Only a clear re-acquisition may override the prediction and correspondences.
+                if np.exp(-f.lam * e_s) >= threshold and e_s < 0.5 * es[best]:
+                    cands.append(q_s)
+                    corrs.append((None, None))
+                    es.append(e_s)
+                    best = len(cands) - 1
+        start, corr = cands[best], corrs[best]
+        if len(cands) == 1:   # no correspondences: converge on a blurred image first
+            coarse = hs_image(sub, _coarse_sigma(f.size))
+            start = f.coarse.refine(start, coarse, org, hinv_cur)
+        # A partly hidden feature keeps the predicted scale and rotation (see FeatureModel.refine).
+        free = (True,) * 4
+        if np.exp(-f.lam * es[best]) < _CONFIDENT:
+            free = (False, False, True, True)
+            start = np.concatenate([qp[:2], start[2:]])
+        q_lm = f.model.refine(start, fine, org, hinv_cur, *corr, free=free)
+        e_lm, inside = f.model.energy(q_lm, fine, org, hinv_cur)
+        lik = min(np.exp(-f.lam * e_lm), inside)
+        q = f.kf.update(q_lm, lik)
+        e, inside = f.model.energy(q, fine, org, hinv_cur)
+        lik = float(min(np.exp(-f.lam * e), inside))
+        f.coasting = f.coasting + 1 if lik < threshold else 0
+        if f.coasting:   # a constant-velocity guess is safer than a parabola, and slows down
+            f.kf.x[:, 2] *= 0.7
+            if f.coasting > 3:
+                f.kf.x[:, 1] *= 0.85
+        f.q_prev = q
+        if lik >= _CONFIDENT:
+            f.q_good = q
+        out.append((q, e, lik))
+    return out
+
+
+def _map(q, center, pts):
+    s, th = np.exp(q[0]), q[1]
+    c, sn = np.cos(th) * s, np.sin(th) * s
+    d = pts - center
+    return np.stack([c * d[:, 0] - sn * d[:, 1] + q[2], sn * d[:, 0] + c * d[:, 1] + q[3]], axis=1)
+
+
+def _gray(rgb):
+    return cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)
+
+
+def interpolate_occluded(q: np.ndarray, occluded: np.ndarray) -> np.ndarray:
+    """Replace occluded rows of ``q`` (T, 4), linear between the nearest unoccluded rows on both
+    sides; runs touching either end of the clip are left as they are (the filter's coasting).
+
+    Interpolate centred parameters (log s, theta unwrapped, centre x, y) so that the centre
+    moves on a straight line and the scale geometrically.
+    """
+    q = np.array(q, np.float64)
+    known = np.flatnonzero(~occluded)
+    if len(known) == 0:
+        return q
+    for t in np.flatnonzero(occluded):
+        j = np.searchsorted(known, t)
+        if j == 0 or j == len(known):
+            continue
+        a, b = known[j - 1], known[j]
+        w = (t - a) / (b - a)
+        q[t] = (1 - w) * q[a] + w * q[b]
+    return q
+
+
+def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int = 0, *,
+                   points: str = "harris", lam: float | None = None, threshold: float = 0.5,
+                   progress=None) -> dict:
+    """Track outlined features through a clip (paper Sec. 3.1).
+
+    Parameters
+    ----------
+    frames : frame source, ``len(frames)`` and ``frames.get(t)`` -> (H, W, 3) uint8 RGB (or
+        ``frames[t]``); read sequentially, the backward part in blocks of a few frames.
+    homographies : (T, 3, 3) float64, frame-t image pixels -> compensated (reference) pixels.
+    outlines : {name: (N, 2) polygon} in IMAGE pixels of frame ``frame``.
+    frame : the outline frame F; tracking runs forward from F to the end and backward to 0.
+    points : ``"harris"`` (Harris corners inside the feature) or ``"color"`` (points from the
+        colour distribution, for distinctively coloured features or markers).
+    lam : lambda of ``L_t = exp(-lambda E_t)``; None derives it per feature from frame F (see the
+        module docstring).
+    threshold : ``L_t`` below which a frame is occluded.
+    progress : optional ``progress(total) -> bar`` with ``bar.update(n)`` and ``bar.close()``.
+
+    Returns
+    -------
+    {name: FeatureTrack} with LCATs in compensated coordinates, ``confidence`` ``L_t`` and
+    ``error`` ``E_t`` at the filtered estimate, ``occluded = L_t < threshold`` (never at F).
+    """
+    if points not in ("harris", "color"):
+        raise ValueError(f"points must be 'harris' or 'color', got {points!r}")
+    n_frames = len(frames)
+    hom = np.asarray(homographies, np.float64)
+    if hom.shape != (n_frames, 3, 3):
+        raise ValueError(f"homographies must be ({n_frames}, 3, 3), got {hom.shape}")
+    if not 0 <= frame < n_frames:
+        raise IndexError(f"outline frame {frame} out of range for {n_frames} frames")
+    get = _frame_getter(frames)
+    bar = progress(n_frames) if progress is not None else None
+    rgb_f = get(frame)
+    gray_f = cv2.cvtColor(rgb_f, cv2.COLOR_RGB2GRAY)
+    hs_f = hs_image(rgb_f, 1.0)
+    names = list(outlines)
+    inits = {}
+    for name in names:
+        inits[name] = _init_feature(name, np.asarray(outlines[name], np.float64), rgb_f, gray_f, hs_f,
+                                    hom[frame], points, lam)
+    q = {n: np.zeros((n_frames, 4)) for n in names}
+    e = {n: np.zeros(n_frames) for n in names}
+    lik = {n: np.ones(n_frames) for n in names}
+    for n in names:
+        q[n][frame] = inits[n][0].q_prev
+    if bar is not None:
+        bar.update(1)
+
+    def run(order, source):
+        feats = [_fresh(inits[n][0]) for n in names]
+        gray_prev, t_prev = _gray(rgb_f), frame
+        for t, rgb in zip(order, source):
+            gray = _gray(rgb)
+            for n, (qt, et, lt) in zip(names, _step(feats, gray_prev, gray, rgb, hom[t_prev], hom[t],
+                                                    threshold)):
+                q[n][t], e[n][t], lik[n][t] = qt, et, lt
+            gray_prev, t_prev = gray, t
+            if bar is not None:
+                bar.update(1)
+
+    fwd = list(range(frame + 1, n_frames))
+    run(fwd, (get(t) for t in fwd))
+    back = list(range(frame - 1, -1, -1))
+    run(back, _backward_frames(get, frame))
+    if bar is not None:
+        bar.close()
+
+    tracks = {}
+    for n in names:
+        f0, contour = inits[n]
+        occ = lik[n] < threshold
+        occ[frame] = False
+        qi = interpolate_occluded(q[n], occ)
+        tracks[n] = FeatureTrack(name=n, frame=frame, contour_ref=contour.astype(np.float32),
+                                 lcat=from_centered(qi, f0.center), confidence=lik[n].copy(),
+                                 error=e[n].copy(), occluded=occ)
+    return tracks
+
+
+def _fresh(f: _Feature) -> _Feature:
+    return _Feature(f.name, f.model, f.coarse, f.lk_ref, f.center, f.size, f.lam, f.q_prev.copy(),
+                    f.template)
+
+
+def _backward_frames(get, frame):
+    """Frames frame-1 .. 0, read forward in blocks and yielded in reverse."""
+    end = frame
+    while end > 0:
+        start = max(0, end - _BLOCK)
+        block = [get(t) for t in range(start, end)]
+        yield from reversed(block)
+        end = start
