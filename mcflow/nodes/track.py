@@ -17,25 +17,14 @@ def track(frames: Frames, camera, *, outlines: File | dict, names: list[str] | N
     `outlines`: a JSON file {"frame": F, "features": {NAME: [[x, y], ...]}}, a mask PNG (1..N ids; `names`,
     `frame`), or the same mapping inline.  `shrink_wrap` fits each polygon to the feature's edges first.
     """
-    from ..depth.graph import depth_order
-    from ..vision.occlusion import occlusion_evidence
-    from ..vision.outlines import load_outlines, shrink_wrap as wrap
-    from ..vision.tracker import track_features
-    from ..vision.tracks import TrackSet
+    from ..vision.outlines import load_outlines
+    from ..vision.pipeline import track_clip
 
     info = frames.info
     size = (int(info["width"]), int(info["height"]))
     out = load_outlines(outlines, names=names, frame=frame, image_size=size)
     if not 0 <= out.frame < len(frames):
         raise ValueError(f"the outlines are drawn on frame {out.frame}, outside the clip (0..{len(frames) - 1})")
-    polys = dict(out.features)
-    if shrink_wrap:
-        image = frames.get(out.frame)
-        polys = {k: wrap(image, p) for k, p in polys.items()}
-    homs = camera.homographies
-    feats = track_features(frames, homs, polys, out.frame, points=points, threshold=threshold, progress=progress)
-    evidence = occlusion_evidence(frames, homs, feats, progress=progress)
-    codes, _, _ = depth_order(evidence, list(feats))
-    fps = float(Fraction(info.get("fps") or "30/1"))
-    return TrackSet(fps=fps, width=size[0], height=size[1], homographies=homs, features=feats,
-                    evidence=tuple((a, b, int(n)) for (a, b), n in sorted(evidence.items())), depth=codes)
+    return track_clip(frames, camera.homographies, dict(out.features), out.frame,
+                      fps=float(Fraction(info.get("fps") or "30/1")), shrink_wrap=shrink_wrap, points=points,
+                      threshold=threshold, progress=progress)

@@ -1,0 +1,45 @@
+"""The vision stage end to end for one clip: outlines -> tracks -> occlusion evidence -> depth."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..depth.graph import depth_order
+from .occlusion import occlusion_evidence
+from .outlines import shrink_wrap as wrap
+from .tracker import track_features
+from .tracks import TrackSet
+
+
+def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray], frame: int = 0, *,
+               fps: float = 30.0, shrink_wrap: bool = True, points: str = "harris", threshold: float = 0.5,
+               progress=None) -> TrackSet:
+    """Track the outlined features through a clip and order them by depth (Sec. 3.1-3.2).
+
+    Parameters
+    ----------
+    frames
+        A frame source: ``len(frames)``, ``frames.get(t) -> (H, W, 3) uint8 RGB``; streamed.
+    homographies : (T, 3, 3) float64
+        Frame t image pixels -> reference frame pixels (the ``camera`` output).
+    outlines : dict
+        Feature name -> (N, 2) polygon in image pixels of frame ``frame`` (rough user outlines).
+    frame : int
+        The frame the outlines are drawn in.
+    shrink_wrap : bool
+        Fit each polygon to its feature's edges first (GrabCut); off, the polygon is the feature.
+
+    Returns
+    -------
+    TrackSet with the depth codes from the occlusion graph.
+    """
+    first = frames.get(frame)
+    h, w = first.shape[:2]
+    polys = {k: wrap(first, p) if shrink_wrap else np.asarray(p, np.float32) for k, p in outlines.items()}
+    feats = track_features(frames, homographies, polys, frame, points=points, threshold=threshold,
+                           progress=progress)
+    evidence = occlusion_evidence(frames, homographies, feats, progress=progress)
+    codes, _, _ = depth_order(evidence, list(feats))
+    return TrackSet(fps=float(fps), width=int(w), height=int(h), homographies=np.asarray(homographies),
+                    features=feats, evidence=tuple((a, b, int(n)) for (a, b), n in sorted(evidence.items())),
+                    depth=codes)
