@@ -122,7 +122,7 @@ def _match(a: Prepared, b: Prepared, pts: np.ndarray, *, b_to_a: np.ndarray | No
         yi = np.clip(np.rint(dst[:, 1]).astype(int), 0, exclude_b.shape[0] - 1)
         keep = ~exclude_b[yi, xi]
         idx, dst = idx[keep], dst[keep]
-    g, inl, rms = fit_homography(pts[idx], dst, ransac_px)
+    g, inl, rms = fit_homography(pts[idx], dst, ransac_px, frame_size=b.size)
     if g is None:
         return _Match(None)
     h = np.linalg.inv(g)

@@ -22,6 +22,8 @@ _LK_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 0.01)
 FB_PX = 0.7
 #: Fewest correspondences (and inliers) for a homography worth keeping.
 MIN_POINTS = 12
+#: The least fraction of the frame the inliers of a homography must span (their convex hull).
+MIN_COVER = 0.08
 _MEAN_GREY = 110.0
 
 
@@ -203,17 +205,23 @@ def _well_posed(h: np.ndarray, pts: np.ndarray) -> bool:
     return bool(spread[0] > 4.0)
 
 
-def fit_homography(src: np.ndarray, dst: np.ndarray, ransac_px: float = 1.0
+def fit_homography(src: np.ndarray, dst: np.ndarray, ransac_px: float = 1.0, *,
+                   frame_size: tuple[int, int] | None = None, min_cover: float = MIN_COVER
                    ) -> tuple[np.ndarray | None, np.ndarray, float]:
     """Robust homography src -> dst: MAGSAC++ (``cv2.USAC_MAGSAC``), then LM on the inliers.
 
     The inlier set is re-selected at ``ransac_px`` after each LM pass (twice at most), so the
-    refinement can take in points the sampled model just missed.
+    refinement can take in points the sampled model just missed.  A fit whose inliers cover
+    less than ``min_cover`` of the frame (convex hull area over frame area) is refused: a
+    homography from one small patch is unconstrained elsewhere, and on a bare wall the only
+    texture is often the moving subject itself, which must not be taken for the camera.
 
     Parameters
     ----------
     src, dst : (N, 2) matching points; ``dst`` is the tracked (noisier) side.
     ransac_px : inlier threshold on the transfer error, pixels of ``dst``.
+    frame_size : (width, height) of the frames, for the coverage test (None: no test).
+    min_cover : the least inlier hull area, as a fraction of the frame.
 
     Returns
     -------
@@ -240,6 +248,10 @@ def fit_homography(src: np.ndarray, dst: np.ndarray, ransac_px: float = 1.0
         inl = new
     if inl.sum() < MIN_POINTS or not _well_posed(h, src[inl]):
         return None, none, 0.0
+    if frame_size is not None:
+        hull = cv2.convexHull(src[inl].astype(np.float32))
+        if cv2.contourArea(hull) < min_cover * frame_size[0] * frame_size[1]:
+            return None, none, 0.0
     err = np.linalg.norm(project(h, src[inl]) - dst[inl], axis=1)
     return h / h[2, 2], inl, float(np.sqrt(np.mean(err ** 2)))
 

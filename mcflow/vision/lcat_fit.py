@@ -63,6 +63,40 @@ def hs_image(rgb: np.ndarray, blur: float = 1.0) -> np.ndarray:
     return out
 
 
+# Weight and scale of the contrast channel of :func:`appearance_image`.
+CONTRAST_WEIGHT = 0.25
+CONTRAST_SIGMA = 8.0
+
+
+def appearance_image(rgb: np.ndarray, blur: float = 1.0) -> np.ndarray:
+    """What the tracker compares: :func:`hs_image` plus a gain-invariant luminance contrast.
+
+    Hue and saturation alone cannot tell a white or grey feature from a grey background (a
+    white ball on shaded grass, a grey car on tarmac): both sit near the origin of the colour
+    wheel. The third channel is ``CONTRAST_WEIGHT (ln(V + 8) - G(ln(V + 8)))``, the log value
+    minus its Gaussian average over ``CONTRAST_SIGMA`` px: a global gain adds a constant to the
+    log and cancels, so the lighting invariance of Eq. (2) is kept while light-on-dark structure
+    counts. Computed on a crop, it differs from the whole frame's only within ~2 sigma of the
+    crop border.
+
+    Parameters
+    ----------
+    rgb : (H, W, 3) uint8 RGB (a frame or a crop of one).
+    blur : Gaussian sigma (px) applied to all three channels.
+
+    Returns
+    -------
+    (H, W, 3) float32: ``(S cos H, S sin H, contrast)``.
+    """
+    hs = hs_image(rgb, 0.0)
+    v = np.log(rgb.max(axis=2).astype(np.float32) + _V_FLOOR)
+    c = CONTRAST_WEIGHT * (v - cv2.GaussianBlur(v, (0, 0), CONTRAST_SIGMA))
+    out = np.dstack([hs, c])
+    if blur > 0:
+        out = cv2.GaussianBlur(out, (0, 0), blur)
+    return out
+
+
 def sample(img: np.ndarray, pts: np.ndarray, origin=(0, 0), grad: bool = False):
     """Bilinear samples of ``img`` at ``pts`` (and their exact bilinear derivatives).
 

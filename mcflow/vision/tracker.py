@@ -21,9 +21,10 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from .appearance import LEARN_MIN, AdaptiveModel, template_at_f, template_now, template_search
 from .kalman import LcatKalman
 from .lcat import apply, from_centered
-from .lcat_fit import FeatureModel, centered_matrix, hs_image, lcat_to_centered, ransac_lcat, sample
+from .lcat_fit import FeatureModel, appearance_image, lcat_to_centered, ransac_lcat, sample
 from .outlines import polygon_mask
 from .tracks import FeatureTrack, polygon_centroid
 
@@ -33,16 +34,19 @@ _LK = dict(winSize=(21, 21), maxLevel=3,
            criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03))
 _FB_TOL = 1.5             # forward-backward LK disagreement (px) above which a point is dropped
 _CONFIDENT = 0.9         # L above which a start pose is trusted as it is
+_SCALE_RATE = 0.05        # largest |d log s / dt| the motion model may carry
 _BLOCK = 16               # frames read at a time for the backward pass
 
 
 class _Feature:
     """Everything tracked about one feature in one direction of time."""
 
-    def __init__(self, name, model, coarse, lk_ref, center, size, lam, q0, template):
-        self.name, self.model, self.coarse = name, model, coarse
+    def __init__(self, name, fine, coarse, lk_ref, center, size, lam, q0, template):
+        self.name, self.fine, self.coarse = name, fine, coarse   # AdaptiveModel (appearance.py)
+        self.model = fine.model
         self.lk_ref, self.center, self.size, self.lam = lk_ref, center, size, lam
-        self.template = template            # (hs crop, mask crop, crop origin, H_F) of frame F
+        self.template_f = template          # appearance.Template of frame F
+        self.template = template            # ... of the last confident frame
         self.win = int(np.clip(2 * int(size / 6) + 1, 9, 21))   # LK window, odd, ~ size / 3
         self.kf = LcatKalman(q0)
         self.q_prev = q0
@@ -80,7 +84,7 @@ def _init_feature(name, poly_img, rgb, gray, hs_fine, h_ref, points, lam):
         inner = mask
     grid_img = _grid_points(inner, _GRID_POINTS)
     grid_ref = apply(h_ref, grid_img)
-    hs_coarse = hs_image(rgb, _coarse_sigma(size))
+    hs_coarse = appearance_image(rgb, _coarse_sigma(size))
     vals_f = hs_fine[grid_img[:, 1].astype(int), grid_img[:, 0].astype(int)]
     vals_c = hs_coarse[grid_img[:, 1].astype(int), grid_img[:, 0].astype(int)]
 
@@ -93,7 +97,9 @@ def _init_feature(name, poly_img, rgb, gray, hs_fine, h_ref, points, lam):
             e_dirs.append(float(((v[ok] - vals_f[ok]) ** 2).sum(axis=1).mean()))
     v, ok = sample(hs_fine, grid_img + 0.5)
     e_self = float(((v[ok] - vals_f[ok]) ** 2).sum(axis=1).mean()) if ok.any() else 0.0
-    e_occ = float(np.mean(e_dirs)) if e_dirs else 0.1
+    # The most similar quarter of the surroundings, not their mean: on real video the feature
+    # is lost onto the background that resembles it most (grass, not the sky above it).
+    e_occ = float(np.percentile(e_dirs, 25)) if e_dirs else 0.1
     e_occ = max(e_occ, 4.0 * e_self, 1e-4)
     if lam is None:
         lam = 2.0 * np.log(2.0) / (e_self + e_occ)
@@ -108,13 +114,9 @@ def _init_feature(name, poly_img, rgb, gray, hs_fine, h_ref, points, lam):
     if len(lk_img) < 8:   # a flat feature: let LK try a sparse grid too (flat points fail LK's test)
         lk_img = np.vstack([lk_img, _grid_points(lk_mask.astype(bool) if lk_mask.any() else mask, 30)])
     q0 = np.array([0.0, 0.0, center[0], center[1]])
-    ys, xs = np.nonzero(mask)
-    x0, y0 = max(xs.min() - 2, 0), max(ys.min() - 2, 0)
-    x1, y1 = xs.max() + 3, ys.max() + 3
-    template = (hs_fine[y0:y1, x0:x1].copy(), mask[y0:y1, x0:x1].astype(np.float32), (x0, y0), h_ref)
-    feat = _Feature(name, FeatureModel(grid_ref, vals_f, center, e_occ),
-                    FeatureModel(grid_ref, vals_c, center, e_occ), apply(h_ref, lk_img),
-                    center, size, lam, q0, template)
+    feat = _Feature(name, AdaptiveModel(FeatureModel(grid_ref, vals_f, center, e_occ)),
+                    AdaptiveModel(FeatureModel(grid_ref, vals_c, center, e_occ)), apply(h_ref, lk_img),
+                    center, size, lam, q0, template_at_f(hs_fine, mask, h_ref))
     return feat, contour_ref
 
 
@@ -187,47 +189,13 @@ def _lk_feature(gray_prev, gray_cur, p0, inits, win):
     return out
 
 
-def _template_search(f, qp, rgb, h_cur, radius):
-    """Centred parameters with the translation found by matching the frame-F appearance, warped
-    to the predicted scale and rotation, over a window of ``radius`` px around the prediction
-    (image coordinates of frame t); None when the window leaves the image. This is what
-    re-acquires a feature after a collision the motion model did not foresee."""
-    hs_t, mk, (ox, oy), h_ref = f.template
-    a = np.linalg.inv(h_cur) @ centered_matrix(qp, f.center) @ h_ref
-    a = a / a[2, 2]
-    th, tw = hs_t.shape[:2]
-    corners = apply(a, np.array([[ox, oy], [ox + tw, oy], [ox, oy + th], [ox + tw, oy + th]], float))
-    lo = np.floor(corners.min(axis=0))
-    size = (np.ceil(corners.max(axis=0)) - lo + 1).astype(int)
-    if np.any(size < 4) or np.any(size > 2000):
-        return None
-    shift = np.array([[1.0, 0, -lo[0]], [0, 1.0, -lo[1]], [0, 0, 1]]) @ a @ \
-        np.array([[1.0, 0, ox], [0, 1.0, oy], [0, 0, 1]])
-    tmpl = cv2.warpAffine(hs_t, shift[:2], (int(size[0]), int(size[1])), flags=cv2.INTER_LINEAR)
-    tm = cv2.warpAffine(mk, shift[:2], (int(size[0]), int(size[1])), flags=cv2.INTER_LINEAR)
-    tm = (tm > 0.5).astype(np.float32)
-    if tm.sum() < 8:
-        return None
-    h, w = rgb.shape[:2]
-    r = int(np.ceil(min(radius, 2 * max(h, w))))
-    x0, y0 = max(int(lo[0]) - r, 0), max(int(lo[1]) - r, 0)
-    x1, y1 = min(int(lo[0]) + size[0] + r, w), min(int(lo[1]) + size[1] + r, h)
-    if x1 - x0 < size[0] or y1 - y0 < size[1]:
-        return None
-    search = hs_image(rgb[y0:y1, x0:x1], 1.0)
-    score = cv2.matchTemplate(search, tmpl, cv2.TM_SQDIFF, mask=cv2.merge([tm, tm]))
-    _, _, loc, _ = cv2.minMaxLoc(score)
-    d_img = np.array([x0 + loc[0] - lo[0], y0 + loc[1] - lo[1]], float)
-    c_img = apply(np.linalg.inv(h_cur), qp[None, 2:4])[0] + d_img
-    q = qp.copy()
-    q[2:4] = apply(h_cur, c_img[None])[0]
-    return q
-
-
 def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
     """One frame for every feature; returns [(q, E, L)] in ``feats`` order."""
     hinv_prev, hinv_cur = np.linalg.inv(h_prev), np.linalg.inv(h_cur)
-    preds = [f.kf.predict() for f in feats]
+    for f in feats:   # real features change scale by a few percent a frame at most
+        f.kf.x[0, 1] = np.clip(f.kf.x[0, 1], -_SCALE_RATE, _SCALE_RATE)
+        f.kf.x[0, 2] = np.clip(f.kf.x[0, 2], -0.5 * _SCALE_RATE, 0.5 * _SCALE_RATE)
+    preds = [_keep_in_view(f, f.kf.predict(), rgb.shape, h_cur) for f in feats]
     src = [apply(hinv_prev, _map(f.q_prev, f.center, f.lk_ref)) for f in feats]
     guess = [apply(hinv_cur, _map(qp, f.center, f.lk_ref)) for f, qp in zip(feats, preds)]
     out = []
@@ -241,8 +209,10 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
         for good, p1 in _lk_feature(gray_prev, gray_cur, p0, [p_guess, p0], f.win):
             dst = apply(h_cur, p1[good])
             m_r, inl = ransac_lcat(f.lk_ref[good], dst, threshold=2.0)
-            if m_r is not None and inl.sum() >= 3:
+            if m_r is not None and inl.sum() >= 3 and abs(np.linalg.det(m_r[:2, :2])) > 1e-6:
                 q_r = lcat_to_centered(m_r, f.center)
+                if not np.all(np.isfinite(q_r)) or abs(q_r[0] - qp[0]) > 0.5:
+                    continue   # a degenerate or implausible fit (collinear, blurred points)
                 q_r[1] = qp[1] + (q_r[1] - qp[1] + np.pi) % (2 * np.pi) - np.pi
                 cands.append(q_r)
                 corrs.append((f.lk_ref[good][inl], dst[inl]))
@@ -259,19 +229,21 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
             f.q_prev = q
             continue
         sub = rgb[y0:y1, x0:x1]
-        fine = hs_image(sub, 1.0)
+        fine = appearance_image(sub, 1.0)
         org = (x0, y0)
         es = [f.model.energy(q, fine, org, hinv_cur)[0] for q in cands]
         best = int(np.argmin(es))
         if np.exp(-f.lam * es[best]) < _CONFIDENT:   # no candidate matches well: search for it
-            radius = 0.5 * f.size + float(np.linalg.norm(f.kf.velocity[2:])) + \
-                3.0 * float(np.max(f.kf.innovation_std()[2:]))
-            q_s = _template_search(f, qp, rgb, h_cur, radius)
+            # The window grows while the feature is lost: it may reappear where the motion model
+            # did not send it (behind an occluder the filter only coasts).
+            radius = (0.5 + 0.25 * min(f.coasting, 8)) * f.size + \
+                float(np.linalg.norm(f.kf.velocity[2:])) + 3.0 * float(np.max(f.kf.innovation_std()[2:]))
+            q_s = template_search(f.template, f.center, qp, rgb, h_cur, radius)
             if q_s is not None:
                 pts = apply(hinv_cur, _map(q_s, f.center, f.model.points))
                 x0, y0, x1, y1 = _crop(rgb, np.vstack([pts, _crop_corners(x0, y0, x1, y1)]), pad)
                 sub = rgb[y0:y1, x0:x1]
-                fine = hs_image(sub, 1.0)
+                fine = appearance_image(sub, 1.0)
                 org = (x0, y0)
                 es = [f.model.energy(q, fine, org, hinv_cur)[0] for q in cands]
                 e_s = f.model.energy(q_s, fine, org, hinv_cur)[0]
@@ -284,8 +256,8 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
                     best = len(cands) - 1
         start, corr = cands[best], corrs[best]
         if len(cands) == 1:   # no correspondences: converge on a blurred image first
-            coarse = hs_image(sub, _coarse_sigma(f.size))
-            start = f.coarse.refine(start, coarse, org, hinv_cur)
+            coarse = appearance_image(sub, _coarse_sigma(f.size))
+            start = f.coarse.model.refine(start, coarse, org, hinv_cur)
         # A partly hidden feature keeps the predicted scale and rotation (see FeatureModel.refine).
         free = (True,) * 4
         if np.exp(-f.lam * es[best]) < _CONFIDENT:
@@ -300,13 +272,41 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
         f.coasting = f.coasting + 1 if lik < threshold else 0
         if f.coasting:   # a constant-velocity guess is safer than a parabola, and slows down
             f.kf.x[:, 2] *= 0.7
+            # Scale is held: unobserved, its rate only inflates the feature (a blurred ball's
+            # stretch read as growth), and a huge outline matches anything.
+            f.kf.x[0, 1:] = 0.0
             if f.coasting > 3:
                 f.kf.x[:, 1] *= 0.85
         f.q_prev = q
         if lik >= _CONFIDENT:
             f.q_good = q
+        if lik > LEARN_MIN:
+            f.fine.learn(q, fine, org, hinv_cur, lik)
+            f.coarse.learn(q, appearance_image(sub, _coarse_sigma(f.size)), org, hinv_cur, lik)
+            if lik >= _CONFIDENT:
+                f.template = template_now(f.template_f, f.center, q, fine, org, h_cur) or f.template
         out.append((q, e, lik))
     return out
+
+
+def _keep_in_view(f, qp, shape, h_cur):
+    """Pull a lost feature's prediction back to the image (at most half its size outside) and
+    stop it there: a coasting filter must not fly off with the last velocity it saw (a ball
+    lost on a bounce would otherwise leave the frame in a few frames and never be searched for).
+    A confidently tracked feature may leave the image as it likes."""
+    if not f.coasting:
+        return qp
+    h, w = shape[:2]
+    c_img = apply(np.linalg.inv(h_cur), qp[None, 2:4])[0]
+    m = 0.5 * f.size
+    c_new = np.clip(c_img, [-m, -m], [w - 1 + m, h - 1 + m])
+    if np.allclose(c_new, c_img):
+        return qp
+    q = qp.copy()
+    q[2:4] = apply(h_cur, c_new[None])[0]
+    f.kf.x[2:4, 0] = q[2:4]
+    f.kf.x[2:4, 1:] = 0.0
+    return q
 
 
 def _map(q, center, pts):
@@ -377,7 +377,7 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
     bar = progress(n_frames) if progress is not None else None
     rgb_f = get(frame)
     gray_f = cv2.cvtColor(rgb_f, cv2.COLOR_RGB2GRAY)
-    hs_f = hs_image(rgb_f, 1.0)
+    hs_f = appearance_image(rgb_f, 1.0)
     names = list(outlines)
     inits = {}
     for name in names:
@@ -423,8 +423,8 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
 
 
 def _fresh(f: _Feature) -> _Feature:
-    return _Feature(f.name, f.model, f.coarse, f.lk_ref, f.center, f.size, f.lam, f.q_prev.copy(),
-                    f.template)
+    return _Feature(f.name, f.fine.copy(), f.coarse.copy(), f.lk_ref, f.center, f.size, f.lam,
+                    f.q_prev.copy(), f.template_f)
 
 
 def _backward_frames(get, frame):

@@ -158,3 +158,19 @@ def test_montage_canvas_and_yellow_outlines():
     assert len(cols) >= 6  # three viewports, two edges each (some 2 px wide)
     small = viewport_montage(Frames([sc.frame(t) for t in range(21)]), hom, every=10, max_size=200)
     assert max(small.shape[:2]) == 200
+
+
+def test_a_moving_subject_on_a_bare_wall_is_not_camera_motion():
+    """All the texture is on the moving subject (as in pendulum_swing): the camera stays put."""
+    rng = np.random.default_rng(4)
+    patch = rng.integers(0, 255, (60, 60, 3), dtype=np.uint8)
+    frames = []
+    for t in range(12):
+        img = np.full((180, 320, 3), (205, 190, 165), np.uint8)
+        x, y = 40 + 12 * t, 60 + 3 * t
+        img[y:y + 60, x:x + 60] = patch
+        frames.append(img)
+    src = type("S", (), {"__len__": lambda s: len(frames), "get": lambda s, t: frames[t]})()
+    res = estimate_camera(src)
+    grid = reprojection_error(res.homographies[-1], np.eye(3), 320, 180)
+    assert grid.max() < 0.5, grid.max()
