@@ -17,6 +17,7 @@ from collections import Counter
 import cv2
 import numpy as np
 
+from .lcat_fit import hs_image
 from .lcat import apply
 from .outlines import polygon_mask
 from .tracks import FeatureTrack
@@ -29,27 +30,6 @@ _CONTRAST = 0.25        # changed share under the occluder minus changed share e
 # Reference samples around each point (px): the nearest in colour counts, so a tracking error of
 # about a pixel on a finely textured feature is not taken for an occlusion.
 _OFFSETS = np.array([(dx, dy) for dx in (-1.5, 0, 1.5) for dy in (-1.5, 0, 1.5)])
-
-
-def hs_features(rgb: np.ndarray) -> np.ndarray:
-    """Hue/saturation as a point in the colour wheel's disc.
-
-    Parameters
-    ----------
-    rgb : (H, W, 3) uint8 RGB (or float in 0..1).
-
-    Returns
-    -------
-    (H, W, 2) float32 ``(S cos H, S sin H)`` with S in 0..1; Euclidean distance between two
-    such values is a hue difference taken on the circle, weighted by saturation.
-    """
-    img = rgb[..., :3].astype(np.float32)
-    if rgb.dtype == np.uint8:
-        img *= 1.0 / 255.0
-    hsv = cv2.cvtColor(np.ascontiguousarray(img), cv2.COLOR_RGB2HSV)  # float: H in degrees 0..360
-    h = np.deg2rad(hsv[..., 0])
-    s = hsv[..., 1]
-    return np.stack([s * np.cos(h), s * np.sin(h)], axis=-1).astype(np.float32)
 
 
 def occluded_points(ref_hs: np.ndarray, cur_hs: np.ndarray, threshold: float) -> np.ndarray:
@@ -223,7 +203,7 @@ def occlusion_evidence(frames, homographies: np.ndarray, tracks: dict[str, Featu
             def hs_of(x0, y0, x1, y1, img=img, cache=cache):
                 key = (x0, y0, x1, y1)
                 if key not in cache:
-                    roi = cv2.GaussianBlur(hs_features(img[y0:y1, x0:x1]), (0, 0), _BLUR_SIGMA)
+                    roi = cv2.GaussianBlur(hs_image(img[y0:y1, x0:x1], 0.0), (0, 0), _BLUR_SIGMA)
                     cache[key] = roi
                 return cache[key]
 

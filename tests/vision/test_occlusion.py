@@ -11,7 +11,8 @@ import pytest
 from mcflow.depth import depth_order
 from mcflow.io import VideoWriter, open_frames
 from mcflow.synth import make_scene
-from mcflow.vision.occlusion import hs_features, occluded_points, occluder_of, occlusion_evidence
+from mcflow.vision.lcat_fit import hs_image
+from mcflow.vision.occlusion import occluded_points, occluder_of, occlusion_evidence
 from mcflow.vision.outlines import largest_contour, shrink_wrap, simplify_contour
 from mcflow.vision.tracks import FeatureTrack
 
@@ -65,21 +66,22 @@ def hidden_frames(scene, name="ball", below=0.85) -> int:
 
 
 # ---------------------------------------------------------------------- pieces
-def test_hs_features_are_circular_in_hue():
+def test_hs_image_is_circular_in_hue():
     px = np.array([[[255, 0, 0], [255, 0, 4], [255, 4, 0], [0, 255, 255], [128, 128, 128], [255, 255, 255]]],
                   np.uint8)
-    hs = hs_features(px)
+    hs = hs_image(px, 0.0)
     assert hs.shape == (1, 6, 2) and hs.dtype == np.float32
-    np.testing.assert_allclose(hs[0, 0], [1.0, 0.0], atol=1e-6)                 # red: hue 0, S 1
-    np.testing.assert_allclose(hs[0, 3], [-1.0, 0.0], atol=1e-6)                # cyan: hue 180
+    full = 255 / (255 + 8.0)  # saturation of a pure hue, under hs_image's small value floor
+    np.testing.assert_allclose(hs[0, 0], [full, 0.0], atol=1e-5)                # red: hue 0
+    np.testing.assert_allclose(hs[0, 3], [-full, 0.0], atol=1e-5)               # cyan: hue 180
     np.testing.assert_allclose(hs[0, 4:], 0.0, atol=1e-6)                       # greys: S 0
     # Hue 359 and hue 1 are neighbours on the circle, not 358 degrees apart.
     assert np.linalg.norm(hs[0, 1] - hs[0, 2]) < 0.04
-    assert np.linalg.norm(hs[0, 0] - hs[0, 3]) == pytest.approx(2.0, abs=1e-6)
+    assert np.linalg.norm(hs[0, 0] - hs[0, 3]) == pytest.approx(2 * full, abs=1e-5)
     # Saturation and hue ignore a global gain (a lighting ramp).
     img = np.random.default_rng(0).integers(40, 200, (8, 8, 3), dtype=np.uint8)
     dim = (img.astype(np.float32) * 0.7).round().astype(np.uint8)
-    assert np.abs(hs_features(img) - hs_features(dim)).max() < 0.05
+    assert np.abs(hs_image(img, 0.0) - hs_image(dim, 0.0)).max() < 0.05
 
 
 def test_occluded_points_threshold_and_nan():

@@ -1,0 +1,240 @@
+"""Benchmark: mcflow's tracker (camera + track + depth) vs OpenCV CSRT, against ground truth.
+
+Synthetic scenes (camera pan/zoom, lighting ramp 0.3, noise sigma 2, H.264 at crf 18; the
+outlines are the scenes' own frame-0 user polygons) and the six real clips of ``../shared/data``
+(outline: the GT mask's largest contour dilated by 5 px and simplified to 20-40 points, at the
+first fully visible frame). CSRT starts on the same polygon's bounding box at the same frame and
+runs forward, and backward to frame 0 when the outline frame is later.
+
+Per clip and feature: median/p95 centre error (px) vs GT centres on the frames that have GT,
+mean IoU (mcflow: its contour's filled polygon vs the GT mask; CSRT: its box vs the GT box; both
+also as box vs box), frames lost (centre error > max(20 px, GT box diagonal / 2), or CSRT's
+update() returned False) and runtime.
+
+    python bench/track_accuracy.py [--clips a,b] [--quick] [--out bench/results/track_accuracy.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import trackbench as tb  # noqa: E402
+
+SYNTHETIC = {"synth_bounce": ("bounce", "pan"), "synth_pendulum": ("pendulum", "panzoom"),
+             "synth_crossing": ("crossing", "panzoom")}
+# Caveats of the real GT (from the data README) printed beside each clip's table.
+CAVEATS = {
+    "pingpong_bounce": "GT auto (HSV threshold); frames 0-5 amodal circle fits, 6-8 visible part only; "
+                       "117-133 truncated by the left border (GT centre = visible part); no GT from 134.",
+    "davis_soccerball": "GT human; boxes/centres are of the visible part (tree 3-7, pole 18-23), "
+                        "so an amodal tracker is penalised there.",
+    "pendulum_swing": "GT auto (circle fit), jitter 2-3 px; the circle can sit 3-6 px low and small.",
+    "davis_swing": "GT human; the post hides the person at 4-11 and 49-56 (GT = visible part).",
+    "davis_tennis": "GT human (player + racket, not the ball); articulated, the racket arc moves the "
+                    "mask centroid.",
+    "davis_motocross_jump": "GT human; fast pan/zoom, heavy blur; the bike fills half the frame at 15-22.",
+}
+SYNTH_NOTE = "GT exact (amodal centre; IoU vs the visible-part mask); H.264 crf 18, lighting 0.3, noise 2."
+
+
+def feature_metrics(gt: tb.GroundTruth, mc: tb.McflowRun, name: str, csrt: tb.CsrtTrack) -> dict:
+    """Both methods' metrics for one feature (see the module docstring)."""
+    out = {}
+    masks = [gt.mask(t) if gt.present[t] else None for t in range(gt.frames)]
+    vis = gt.visible
+    for method in ("mcflow", "csrt"):
+        if method == "mcflow":
+            if mc.error or name not in mc.centroids:
+                out[method] = {"error": mc.error or f"feature {name!r} not in the tracker's output"}
+                continue
+            centers, failed = mc.centroids[name], None
+            polys = mc.contours[name]
+            boxes = np.array([[p[:, 0].min(), p[:, 1].min(), np.ptp(p[:, 0]), np.ptp(p[:, 1])] for p in polys])
+            iou = [tb.mask_iou(tb.polygon_mask(polys[t], gt.height, gt.width), m) if m is not None and m.any()
+                   else np.nan for t, m in enumerate(masks)]
+            seconds = mc.seconds.get("total")
+        else:
+            centers, failed, boxes, seconds = csrt.centers, csrt.failed, csrt.boxes, csrt.seconds
+            iou = None
+        err = tb.center_errors(centers, gt.centers)
+        lost = tb.lost_frames(err, gt.diag, failed)
+        box_iou = tb.box_iou(boxes, gt.boxes)
+        rec = {**tb.error_stats(err), "box_iou": tb.mean_or_none(box_iou),
+               "iou": tb.mean_or_none(iou) if iou is not None else tb.mean_or_none(box_iou),
+               "lost": int(lost.sum()), "gt_frames": int(gt.present.sum()), "seconds": seconds,
+               "center_error": err, "lost_frames": np.flatnonzero(lost)}
+        if vis is not None:
+            rec["visible"] = tb.error_stats(np.where(vis >= 0.5, err, np.nan))
+            rec["occluded"] = tb.error_stats(np.where(vis < 0.5, err, np.nan))
+        if method == "mcflow":
+            rec["occluded_flag_frames"] = int(mc.occluded[name].sum())
+        out[method] = rec
+    return out
+
+
+def evaluate(frames, gts: dict[str, tb.GroundTruth], outlines: dict[str, np.ndarray], frame: int,
+             width: int, height: int) -> dict:
+    boxes = {k: tb.polygon_box(p, width, height) for k, p in outlines.items()}
+    csrt = tb.run_csrt(frames, boxes, frame, backward=True)
+    mc = tb.run_mcflow(frames, outlines, frame, depth=True)
+    feats = {k: feature_metrics(gts[k], mc, k, csrt[k]) for k in outlines}
+    return {"outline_frame": frame, "outlines": outlines, "csrt_init_boxes": boxes, "features": feats,
+            "mcflow": {"error": mc.error, "notes": mc.notes, "seconds": mc.seconds, "depth": mc.depth},
+            "_homographies": mc.homographies}
+
+
+def run_synthetic(key: str, frames_n: int) -> dict:
+    from mcflow.synth import make_scene
+
+    kind, camera = SYNTHETIC[key]
+    scene = make_scene(kind, width=640, height=360, frames=frames_n, fps=30.0, seed=0, camera=camera,
+                       lighting=0.3, noise=2.0)
+    with tempfile.TemporaryDirectory() as tmp:
+        from mcflow.io import open_frames
+
+        path = tb.encode_scene(scene, Path(tmp) / f"{key}.mp4")
+        reader = open_frames(path)
+        try:
+            res = evaluate(tb.Frames(reader), {n: tb.scene_gt(scene, n) for n in scene.truth.features},
+                           {k: np.asarray(v, np.float32) for k, v in scene.outlines.items()}, 0,
+                           scene.width, scene.height)
+        finally:
+            reader.close()
+    res.update(kind=kind, camera=camera, size=[scene.width, scene.height], frames=frames_n, gt="exact",
+               caveat=SYNTH_NOTE, truth_depth=dict(scene.truth.depth))
+    h = res.pop("_homographies")
+    if h is not None:
+        res["camera_gap_px_median"] = float(np.median(tb.homography_gap(h, scene.truth.camera, 640, 360)))
+    return res
+
+
+def run_real(clip: str) -> dict:
+    d = tb.DATA / clip
+    gt = tb.load_clip_gt(d)
+    f = tb.outline_frame(gt)
+    outline = tb.outline_from_mask(gt.mask(f))
+    frames = tb.open_clip_frames(d)
+    res = evaluate(frames, {clip: gt}, {clip: outline}, f, gt.width, gt.height)
+    res.update(size=[gt.width, gt.height], frames=gt.frames, gt=gt.quality, caveat=CAVEATS.get(clip, ""))
+    from mcflow.vision.tracks import polygon_centroid
+
+    x, y, w, h = res["csrt_init_boxes"][clip]
+    res["start_offsets_px"] = {
+        "outline_centroid": float(np.hypot(*(polygon_centroid(outline) - gt.centers[f]))),
+        "outline_box_centre": float(np.hypot(x + w / 2 - gt.centers[f][0], y + h / 2 - gt.centers[f][1]))}
+    h = res.pop("_homographies")
+    if h is not None and (d / "homographies.txt").exists():
+        ref = tb.load_homographies_txt(d / "homographies.txt")
+        res["camera_gap_px_median"] = float(np.median(tb.homography_gap(h, ref, gt.width, gt.height)))
+    return res
+
+
+def print_clip(name: str, res: dict) -> None:
+    w, h = res["size"]
+    print(f"\n== {name}  ({w}x{h}, {res['frames']} frames, outline at frame {res['outline_frame']}, GT {res['gt']})")
+    rows, errors = [], []
+    for feat, methods in res["features"].items():
+        for method, m in methods.items():
+            label = "mcflow" if method == "mcflow" else "CSRT"
+            if "error" in m:
+                rows.append([feat, label] + ["n/a"] * 7)
+                errors.append(f"{label} on {feat}: {m['error']}")
+                continue
+            occ = tb.fmt(m["occluded"]["median"]) if "occluded" in m else "-"
+            rows.append([feat, label, tb.fmt(m["median"]), tb.fmt(m["p95"]), occ, tb.fmt(m["iou"], ".3f"),
+                         tb.fmt(m["box_iou"], ".3f"), f"{m['lost']}/{m['gt_frames']}", tb.fmt(m["seconds"], ".2f")])
+    print(tb.format_table(["feature", "method", "med px", "p95 px", "med occ", "IoU", "boxIoU", "lost", "time s"],
+                          rows))
+    mc = res["mcflow"]
+    extra = []
+    if mc["seconds"]:
+        extra.append("mcflow stages: " + ", ".join(f"{k} {v:.2f}s" for k, v in mc["seconds"].items() if k != "total"))
+    if mc["depth"] is not None:
+        d = ", ".join(f"{k}={v}" for k, v in mc["depth"].items())
+        if "truth_depth" in res:
+            ok = all(mc["depth"].get(k) == v for k, v in res["truth_depth"].items())
+            d += f" (truth {', '.join(f'{k}={v}' for k, v in res['truth_depth'].items())}: {'ok' if ok else 'WRONG'})"
+        extra.append(f"depth {d}")
+    if "camera_gap_px_median" in res:
+        ref = "truth" if res["gt"] == "exact" else "Omnimatte est. homographies"
+        extra.append(f"camera vs {ref}: median {res['camera_gap_px_median']:.2f} px")
+    for line in sorted(set(errors)) + extra + [n.strip().splitlines()[-1] for n in mc["notes"]]:
+        print("  " + line)
+    print("  IoU: mcflow = filled contour vs GT mask, CSRT = box vs GT box; boxIoU = both as boxes."
+          + (" med occ: median error where visibility < 0.5." if res["gt"] == "exact" else ""))
+    print("  time: mcflow = camera + track + depth for all features, frame decoding included;"
+          " CSRT = its init()/update() calls for this feature")
+    if "start_offsets_px" in res:
+        o = res["start_offsets_px"]
+        print(f"  at the outline frame the polygon's centroid is {o['outline_centroid']:.1f} px and its box centre "
+              f"{o['outline_box_centre']:.1f} px from the GT centre (the rough outline's own bias, in both trackers)")
+    print(f"  caveat: {res['caveat']}")
+
+
+def verdicts(name: str, res: dict) -> list[str]:
+    lines = []
+    for feat, m in res["features"].items():
+        a, b = m["mcflow"], m["csrt"]
+        label = name if len(res["features"]) == 1 else f"{name}:{feat}"
+        if "error" in a:
+            lines.append(f"{label}: mcflow {a['error']}; CSRT median {tb.fmt(b['median'])} px, IoU {tb.fmt(b['iou'], '.3f')}")
+            continue
+        med = a["median"] is not None and b["median"] is not None and a["median"] < b["median"]
+        iou = a["iou"] is not None and b["iou"] is not None and a["iou"] > b["iou"]
+        verdict = ("beats CSRT on both" if med and iou else "beats CSRT on median error only" if med
+                   else "beats CSRT on IoU only" if iou else "does NOT beat CSRT")
+        lines.append(f"{label}: mcflow {verdict}: median {tb.fmt(a['median'])} vs {tb.fmt(b['median'])} px, "
+                     f"IoU {tb.fmt(a['iou'], '.3f')} vs {tb.fmt(b['iou'], '.3f')}, lost {a['lost']} vs {b['lost']}")
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--clips", default="", help="comma-separated clip names (synth_bounce, synth_pendulum, "
+                        "synth_crossing, or a folder of ../shared/data); default: all")
+    parser.add_argument("--quick", action="store_true", help="90-frame synthetic scenes instead of 120")
+    parser.add_argument("--out", type=Path, default=tb.RESULTS / "track_accuracy.json")
+    args = parser.parse_args(argv)
+    real = [c for c in tb.REAL_CLIPS if (tb.DATA / c / "centers.csv").exists()]
+    names = [c.strip() for c in args.clips.split(",") if c.strip()] or [*SYNTHETIC, *real]
+    unknown = [c for c in names if c not in SYNTHETIC and not (tb.DATA / c / "centers.csv").exists()]
+    if unknown:
+        parser.error(f"unknown clip(s) {unknown}; known: {[*SYNTHETIC, *real]}")
+    missing = tb.mcflow_missing()
+    if missing:
+        print(f"mcflow: not available ({missing}); only CSRT runs")
+    results, summary, t_all = {}, [], time.perf_counter()
+    for name in names:
+        t0 = time.perf_counter()
+        res = run_synthetic(name, 90 if args.quick else 120) if name in SYNTHETIC else run_real(name)
+        res["wall_s"] = time.perf_counter() - t0
+        results[name] = res
+        print_clip(name, res)
+        summary += verdicts(name, res)
+    wall = time.perf_counter() - t_all
+    print("\n== summary (mcflow vs CSRT: median centre error, IoU as in the tables)")
+    for line in summary:
+        print("  " + line)
+    print(f"total wall time {wall:.1f} s (1-min load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)")
+    tb.write_json(args.out, {"benchmark": "track_accuracy", "quick": args.quick, "clips": results,
+                             "summary": summary, "wall_s": wall, "mcflow_missing": missing,
+                             "machine": {"python": platform.python_version(), "opencv": cv2.__version__,
+                                         "cpu": platform.processor() or platform.machine()}})
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
