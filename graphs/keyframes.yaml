@@ -2,7 +2,7 @@
 # this parameter space"): the streaks start thin and white, grow wide and turn orange by
 # frame 45 (smoothstep), then snap back to thin at frame 70 (hold); whole-number params
 # such as the streak length (frames) step with `ease: hold`.
-# Like demo.yaml, `track` reads the synthetic scene's ground truth until the tracker lands.
+# As in demo.yaml, the feature is tracked (the synthetic source brings its outline).
 mcflow: 1
 description: synthetic bounce with keyframed streak width, colour and length
 style:
@@ -13,7 +13,8 @@ style:
     duration: [{frame: 0, value: 8}, {frame: 30, value: 16, ease: hold}, {frame: 60, value: 24, ease: hold}]
 nodes:
   source:    {op: synthetic, params: {scene: bounce, frames: 90, seed: 2}}
-  track:     {op: synthetic_truth, inputs: {source: source}}
+  camera:    {op: camera, inputs: {frames: source}}
+  track:     {op: track, inputs: {frames: source, camera: camera}}
   render:    {op: render, inputs: {frames: source, track: track}}
   composite: {op: composite, inputs: {frames: source, layer: render}}
   write:     {op: write_video, inputs: {frames: composite}, params: {path: keyframes.mp4}}

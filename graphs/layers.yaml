@@ -2,13 +2,14 @@
 #   cues.mov   ProRes 4444 with straight alpha (set write_layer codec: qtrle for Animation/RLE)
 #   cues/      the same layer as a PNG sequence (00000.png, ...)
 #   plate.mp4  the untouched source, to composite the layer over
-# Like demo.yaml, `track` reads the synthetic scene's ground truth until the tracker lands.
+# As in demo.yaml, the feature is tracked (the synthetic source brings its outline).
 mcflow: 1
 description: synthetic pendulum; RGBA cue layer as ProRes 4444 and PNG, plus the plate
 style: streaks
 nodes:
   source:  {op: synthetic, params: {scene: pendulum, frames: 60}}
-  track:   {op: synthetic_truth, inputs: {source: source}}
+  camera:  {op: camera, inputs: {frames: source}}
+  track:   {op: track, inputs: {frames: source, camera: camera}}
   render:  {op: render, inputs: {frames: source, track: track}, params: {opacity: 0.9}}
   layer:   {op: write_layer, inputs: {layer: render}, params: {path: cues.mov}}
   pngs:    {op: write_layer, inputs: {layer: render}, params: {path: cues}}

@@ -74,12 +74,18 @@ def test_output_option_export_graph_and_cache(workdir, capsys):
     assert (workdir / "x" / "out.mp4").exists() and not (workdir / "demo.mp4").exists()
     assert main(["export", str(DEMO), "track", *SMALL, "-o", "track.json"]) == 0
     js = json.loads((workdir / "track.json").read_text())
-    ball = js["features"]["ball"]
-    assert len(ball["center"]) == 24 and len(ball["center"][0]) == 2
+    ball = js["features"]["ball"]["frames"]
+    assert len(ball) == 24 and js["frames"] == 24 and js["depth"] == {"ball": 0}
+    from mcflow.synth import make_scene
+
+    truth = make_scene("bounce", width=160, height=96, frames=24, seed=1).truth.center["ball"]
+    err = np.linalg.norm(np.array([[f["cx"], f["cy"]] for f in ball]) - truth, axis=1)
+    assert np.median(err) < 1.0, "the demo tracks the ball"
     assert main(["graph", str(DEMO), "-o", "g.svg"]) == 0
     assert main(["graph", str(DEMO), "-o", "g.png"]) == 0
     out = capsys.readouterr().out
     assert "render (render) <- frames=source, track=track" in out
+    assert "track (track) <- frames=source, camera=camera" in out
     assert (workdir / "g.svg").read_text().startswith("<svg") and (workdir / "g.png").stat().st_size > 500
     assert main(["cache"]) == 0
     assert "entries" in capsys.readouterr().out
