@@ -1,10 +1,11 @@
-"""Benchmark: camera + track + depth speed and peak memory on 640x360 synthetic clips, next to CSRT.
+"""Benchmark: camera + track + depth speed and peak memory on a 640x360 synthetic clip, next to CSRT.
 
-``mcflow.synth.make_scene`` has at most two features per scene (``crossing``: ball and box), so
-the 4-feature workload is two crossing scenes (seeds 0 and 1; camera panzoom, lighting 0.3, noise
-2, H.264) of 2 features each, and its time is the sum of the two runs (the camera is estimated
-twice, so this is an upper bound for one 4-feature clip). CSRT runs on the same features in the
-same process right after mcflow (frames decoded again; its init/update time is given too).
+The 4-feature workload is one ``crossing`` scene (camera panzoom, lighting 0.3, noise 2, H.264)
+with its two moving features (ball, box) plus two outlined patches of the textured background
+(static in the world, moving in the image with the camera): ``make_scene`` has no 4-object
+scene, and a tracked feature costs the same whether it moves or not. CSRT runs on the same four
+features in the same process right after mcflow (frames decoded again; its init/update time is
+given too).
 
 Each run is a fresh subprocess that reads the clip from its video file (streamed) and reports
 its peak RSS (``resource.getrusage``); the 120-frame run is repeated at 480 frames to show that
@@ -92,17 +93,20 @@ def make_clip(tmp: Path, seed: int, frames: int) -> tuple[Path, Path]:
                        camera="panzoom", lighting=0.3, noise=2.0)
     video = tb.encode_scene(scene, tmp / f"crossing_s{seed}_{frames}.mp4")
     outl = tmp / f"crossing_s{seed}_outlines.json"
-    outl.write_text(json.dumps({k: np.asarray(v).tolist() for k, v in scene.outlines.items()}))
+    feats = {k: np.asarray(v).tolist() for k, v in scene.outlines.items()}
+    for name, (x0, y0) in (("patch_top", (280, 24)), ("patch_bottom", (280, 292))):
+        feats[name] = [[x0, y0], [x0 + 80, y0], [x0 + 80, y0 + 44], [x0, y0 + 44]]
+    outl.write_text(json.dumps(feats))
     return video, outl
 
 
 def fmt_run(label: str, r: dict) -> list[str]:
     if "error" in r:
-        return [label, r["error"]] + [""] * 7
+        return [label, r["error"]] + [""] * 6
     mc, cs = r["mcflow"], r["csrt"]
     s = mc["seconds"] or {}
-    cells = ([tb.fmt(s.get(k), ".2f") for k in ("camera", "track", "depth", "total")] if not mc["error"]
-             else ["n/a"] * 4)
+    cells = ([tb.fmt(s.get(k), ".2f") for k in ("camera", "track+depth", "total")] if not mc["error"]
+             else ["n/a"] * 3)
     return [label, str(r["frames"]), *cells, tb.fmt(cs["seconds_total"], ".2f"),
             tb.fmt(r["rss_after_mcflow_mib"], ".0f"), tb.fmt(r["rss_after_mcflow_mib"] - r["rss_start_mib"], ".0f")]
 
@@ -120,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
     if missing:
         print(f"mcflow: not available ({missing}); only CSRT runs")
     load0 = os.getloadavg()
-    seeds = [0] if args.quick else [0, 1]
+    seeds = [0]
     long_n = 240 if args.quick else 480
     runs, t_all = {}, time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
@@ -139,23 +143,21 @@ def main(argv: list[str] | None = None) -> int:
         mem = {"peak_rss_120_mib": r120["rss_after_mcflow_mib"], f"peak_rss_{long_n}_mib": rlong["rss_after_mcflow_mib"],
                "growth_mib": rlong["rss_after_mcflow_mib"] - r120["rss_after_mcflow_mib"]}
 
-    print(f"camera + track + depth, crossing scenes {SIZE[0]}x{SIZE[1]} (2 features each; panzoom, lighting 0.3,"
-          f" noise 2, H.264), one subprocess per run")
-    print(tb.format_table(["run", "frames", "camera s", "track s", "depth s", "mcflow s", "CSRT s", "peak MiB",
+    print(f"camera + track + depth, crossing scene {SIZE[0]}x{SIZE[1]}, 4 features (ball, box, 2 background"
+          f" patches; panzoom, lighting 0.3, noise 2, H.264), one subprocess per run")
+    print(tb.format_table(["run", "frames", "camera s", "track+depth s", "mcflow s", "CSRT s", "peak MiB",
                            "+MiB"], [fmt_run(k, r) for k, r in runs.items()]))
     for k, r in runs.items():
         for note in ([r["mcflow"]["error"]] if "mcflow" in r and r["mcflow"]["error"] else []) + r.get("mcflow", {}).get("notes", []):
             print(f"  {k}: mcflow {note}")
     print("  peak MiB: peak RSS of the run's process after mcflow; +MiB: that minus its RSS before mcflow started"
           " (after imports and opening the clip)")
-    print(f"{feats} features over {len(short)} clips of 120 frames: mcflow {tb.fmt(total, '.2f')} s "
+    print(f"{feats} features, 120 frames: mcflow {tb.fmt(total, '.2f')} s "
           f"(target <= {TARGET_S:.0f} s: {'met' if total is not None and total <= TARGET_S else 'NOT met' if total else 'n/a'}),"
           f" CSRT {csrt_total:.2f} s on the same features (decode included)")
     load1 = os.getloadavg()
     print(f"  1-min load average {load0[0]:.1f} at start, {load1[0]:.1f} at end on {os.cpu_count()} CPUs"
           " (other work on the machine slows both methods alike)")
-    if len(seeds) > 1:
-        print("  (make_scene offers at most 2 features per scene: 4 features = 2 scenes x 2, camera estimated twice)")
     if mem:
         per_frame = mem["growth_mib"] * 1024 / (long_n - 120)
         frame_kib = SIZE[0] * SIZE[1] * 3 / 1024
@@ -166,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
               "runs": runs, "four_features_seconds": total, "csrt_seconds_same_features": csrt_total,
               "memory": mem, "mcflow_missing": missing, "wall_s": time.perf_counter() - t_all,
               "load_average_at_end": os.getloadavg(), "load_average_at_start": load0,
-              "workload": "2 crossing scenes x 2 features (make_scene has no 4-feature scene)",
+              "workload": "one crossing scene: ball, box and two background patches",
               "machine": {"python": platform.python_version(), "cpu": platform.processor() or platform.machine()}}
     tb.write_json(args.out, result)
     print(f"wrote {args.out}")

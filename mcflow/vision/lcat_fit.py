@@ -89,7 +89,8 @@ def appearance_image(rgb: np.ndarray, blur: float = 1.0) -> np.ndarray:
     (H, W, 3) float32: ``(S cos H, S sin H, contrast)``.
     """
     hs = hs_image(rgb, 0.0)
-    v = np.log(rgb.max(axis=2).astype(np.float32) + _V_FLOOR)
+    # cv2.max of the channels: ndarray.max(axis=2) is a slow strided reduction.
+    v = np.log(cv2.max(cv2.max(rgb[..., 0], rgb[..., 1]), rgb[..., 2]).astype(np.float32) + _V_FLOOR)
     c = CONTRAST_WEIGHT * (v - cv2.GaussianBlur(v, (0, 0), CONTRAST_SIGMA))
     out = np.dstack([hs, c])
     if blur > 0:
@@ -196,7 +197,7 @@ class FeatureModel:
         return float(e), float(valid.mean()) if len(valid) else 0.0
 
     def refine(self, q0, img, origin, hinv, corr_src=None, corr_dst=None, max_iter: int = 8,
-               free=(True, True, True, True)):
+               free=(True, True, True, True), extra=None):
         """Levenberg-Marquardt-type refinement of ``q0`` (centred parameters) on Eq. (2).
 
         Parameters
@@ -205,6 +206,9 @@ class FeatureModel:
         hinv : (3, 3) frame-t compensated -> image pixels (the inverse camera homography).
         corr_src, corr_dst : optional (K, 2) correspondences (frame-F compensated -> frame-t
             compensated), e.g. the RANSAC inliers.
+        free : which of the four parameters may move.
+        extra : optional ``f(q) -> (r (K,), J (K, 4))``, further scaled residuals minimised
+            together with Eq. (2) (the tracker's colour-posterior term).
 
         Returns
         -------
@@ -239,6 +243,10 @@ class FeatureModel:
                 jc[:, 0, 1], jc[:, 1, 1] = -crel[:, 1], crel[:, 0]
                 jc[:, 0, 2] = jc[:, 1, 3] = 1.0
                 js.append((jc / SIGMA_X).reshape(-1, 4))
+            if extra is not None:
+                r_x, j_x = extra(q)
+                r.append(r_x)
+                js.append(j_x)
             jac = np.concatenate(js)
             jac[:, ~free_mask] = 0.0
             return np.concatenate(r), jac

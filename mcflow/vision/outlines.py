@@ -365,6 +365,14 @@ def load_outlines(spec, *, names: list[str] | None = None, frame: int | None = N
 
 
 # ---------------------------------------------------------------------- shrink-wrap
+_MAX_SHIFT = 0.05   # largest centroid move of a shrink-wrap, in equivalent diameters
+
+
+def _centroid(mask: np.ndarray) -> np.ndarray:
+    ys, xs = np.nonzero(mask)
+    return np.array([xs.mean(), ys.mean()])
+
+
 def shrink_wrap(image: np.ndarray, polygon: np.ndarray, *, iterations: int = 4) -> np.ndarray:
     """Shrink-wrap a user polygon onto the feature's edge contour (the paper's ref. [14]).
 
@@ -382,8 +390,10 @@ def shrink_wrap(image: np.ndarray, polygon: np.ndarray, *, iterations: int = 4) 
     Returns
     -------
     (M, 2) float32 image pixels; the input polygon (as float32) when the result is degenerate
-    (area under 20 % of the polygon's, more than 10 % of it outside the polygon, or crossing
-    itself).
+    (area under 20 % of the polygon's, more than 10 % of it outside the polygon, crossing
+    itself, or its centroid more than 5 % of the polygon's equivalent diameter from the polygon's:
+    a rough outline is drawn centred on its feature, and a wrap that moves the centre that far
+    has cut a part of the feature off, e.g. limbs whose colour GrabCut gave to the background).
     """
     poly = np.asarray(polygon, np.float32).reshape(-1, 2)
     h, w = image.shape[:2]
@@ -409,6 +419,9 @@ def shrink_wrap(image: np.ndarray, polygon: np.ndarray, *, iterations: int = 4) 
     seed[inside] = cv2.GC_PR_FGD
     seed[dist > 0.5 * dist.max()] = cv2.GC_FGD
     bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
+    # GrabCut's k-means starts from OpenCV's global RNG: seed it, or the outline (and the whole
+    # track) would depend on whatever ran before in the process.
+    cv2.setRNGSeed(0)
     try:
         cv2.grabCut(crop, seed, None, bgd, fgd, int(iterations), cv2.GC_INIT_WITH_MASK)
     except cv2.error:  # e.g. one class has too few distinct colours for its mixture model
@@ -421,5 +434,8 @@ def shrink_wrap(image: np.ndarray, polygon: np.ndarray, *, iterations: int = 4) 
     got = polygon_mask(result, (x1 - x0, y1 - y0))
     n = int(got.sum())
     if n < 0.2 * inside.sum() or (got & ~inside).sum() > 0.1 * n or first_crossing(result) is not None:
+        return poly.copy()
+    shift = np.hypot(*(_centroid(got) - _centroid(inside)))
+    if shift > _MAX_SHIFT * 2.0 * math.sqrt(inside.sum() / math.pi):
         return poly.copy()
     return (result + np.array([x0, y0], np.float32)).astype(np.float32)

@@ -2,7 +2,10 @@
 
 Per feature and frame: predict the LCAT with a Kalman filter (second-order motion), track the
 feature's interest points from the previous frame with pyramidal Lucas-Kanade, RANSAC an LCAT
-from the correspondences, refine it on Eq. (2) (:mod:`mcflow.vision.lcat_fit`), and fuse it into
+from the correspondences, search the feature's colour posterior over a window the filter's
+uncertainty sets (:mod:`mcflow.vision.colormodel`), pick the candidate pose with the lowest cost
+(Eq. (2)'s ``-ln L`` plus the colour fit), refine it on Eq. (2) together with the colour term
+(:mod:`mcflow.vision.lcat_fit`; a refinement that raises the cost is refused), and fuse it into
 the filter with a measurement noise that grows as ``L_t = exp(-lambda E_t)`` falls. Frames where
 ``L_t < threshold`` are occluded; their LCAT is finally interpolated between the nearest
 unoccluded frames on both sides (held at the filter's coasting estimate past the last one).
@@ -22,6 +25,7 @@ import cv2
 import numpy as np
 
 from .appearance import LEARN_MIN, AdaptiveModel, template_at_f, template_now, template_search
+from .colormodel import ColorModel, color_points
 from .kalman import LcatKalman
 from .lcat import apply, from_centered
 from .lcat_fit import FeatureModel, appearance_image, lcat_to_centered, ransac_lcat, sample
@@ -34,15 +38,19 @@ _LK = dict(winSize=(21, 21), maxLevel=3,
            criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03))
 _FB_TOL = 1.5             # forward-backward LK disagreement (px) above which a point is dropped
 _CONFIDENT = 0.9         # L above which a start pose is trusted as it is
-_SCALE_RATE = 0.05        # largest |d log s / dt| the motion model may carry
+_SCALE_RATE = 0.03        # largest |d log s / dt| the motion model may carry
+_SCALE_DAMP = 0.9         # per-frame decay of the carried scale rate
 _BLOCK = 16               # frames read at a time for the backward pass
+_COLOR_WEIGHT = 2.0 * np.log(2.0)   # the colour fit's cost when replaced, as Eq. (2)'s -ln L
+_COLOR_STRENGTH = 1.5     # the colour term's weight in LM, in photometric residuals per point
 
 
 class _Feature:
     """Everything tracked about one feature in one direction of time."""
 
-    def __init__(self, name, fine, coarse, lk_ref, center, size, lam, q0, template):
+    def __init__(self, name, fine, coarse, lk_ref, center, size, lam, q0, template, color):
         self.name, self.fine, self.coarse = name, fine, coarse   # AdaptiveModel (appearance.py)
+        self.color = color                  # colormodel.ColorModel of frame F
         self.model = fine.model
         self.lk_ref, self.center, self.size, self.lam = lk_ref, center, size, lam
         self.template_f = template          # appearance.Template of frame F
@@ -106,7 +114,7 @@ def _init_feature(name, poly_img, rgb, gray, hs_fine, h_ref, points, lam):
 
     lk_mask = cv2.erode(mask.astype(np.uint8), np.ones((5, 5), np.uint8))
     if points == "color":
-        lk_img = _color_points(hs_fine, mask)
+        lk_img = color_points(hs_fine, mask)
     else:
         c = cv2.goodFeaturesToTrack(gray, _MAX_CORNERS, 0.01, max(3.0, size / 12), mask=lk_mask,
                                     blockSize=5)
@@ -116,31 +124,14 @@ def _init_feature(name, poly_img, rgb, gray, hs_fine, h_ref, points, lam):
     q0 = np.array([0.0, 0.0, center[0], center[1]])
     feat = _Feature(name, AdaptiveModel(FeatureModel(grid_ref, vals_f, center, e_occ)),
                     AdaptiveModel(FeatureModel(grid_ref, vals_c, center, e_occ)), apply(h_ref, lk_img),
-                    center, size, lam, q0, template_at_f(hs_fine, mask, h_ref))
+                    center, size, lam, q0, template_at_f(hs_fine, mask, h_ref),
+                    ColorModel(rgb, mask, h_ref, grid_ref, center, size))
     return feat, contour_ref
 
 
 def _coarse_sigma(size: float) -> float:
     """Blur (px) of the coarse level, used when no correspondences guide the refinement."""
     return max(2.0, 0.08 * size)
-
-
-def _color_points(hs: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """Points from the colour distribution: feature pixels whose (hue, saturation) is rare in the
-    surrounding ring (ratio of the inside and ring histograms), thinned to a grid."""
-    ring = cv2.dilate(mask.astype(np.uint8), np.ones((15, 15), np.uint8)).astype(bool) & ~mask
-    bins = 16
-    idx = np.clip(((hs + 1.0) * 0.5 * bins).astype(int), 0, bins - 1)
-    code = idx[..., 0] * bins + idx[..., 1]
-    hin = np.bincount(code[mask], minlength=bins * bins) / max(mask.sum(), 1)
-    hout = np.bincount(code[ring], minlength=bins * bins) / max(ring.sum(), 1)
-    ratio = hin / (hin + hout + 1e-9)
-    distinct = mask & (ratio[code] > 0.7)
-    if distinct.sum() < 8:
-        distinct = mask
-    # The edges of the distinctive region carry the LK texture; keep a thin band plus a grid.
-    edge = distinct & ~cv2.erode(distinct.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
-    return np.vstack([_grid_points(edge, 40), _grid_points(distinct, 20)])
 
 
 def _crop_corners(x0, y0, x1, y1):
@@ -193,8 +184,10 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
     """One frame for every feature; returns [(q, E, L)] in ``feats`` order."""
     hinv_prev, hinv_cur = np.linalg.inv(h_prev), np.linalg.inv(h_cur)
     for f in feats:   # real features change scale by a few percent a frame at most
-        f.kf.x[0, 1] = np.clip(f.kf.x[0, 1], -_SCALE_RATE, _SCALE_RATE)
-        f.kf.x[0, 2] = np.clip(f.kf.x[0, 2], -0.5 * _SCALE_RATE, 0.5 * _SCALE_RATE)
+        # Scale has no inertia worth predicting: a receding ball's rate changes little, and a
+        # rate carried on by the filter is what lets a partly hidden feature shrink away.
+        f.kf.x[0, 1] = _SCALE_DAMP * np.clip(f.kf.x[0, 1], -_SCALE_RATE, _SCALE_RATE)
+        f.kf.x[0, 2] = 0.0
     preds = [_keep_in_view(f, f.kf.predict(), rgb.shape, h_cur) for f in feats]
     src = [apply(hinv_prev, _map(f.q_prev, f.center, f.lk_ref)) for f in feats]
     guess = [apply(hinv_cur, _map(qp, f.center, f.lk_ref)) for f, qp in zip(feats, preds)]
@@ -216,8 +209,18 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
                 q_r[1] = qp[1] + (q_r[1] - qp[1] + np.pi) % (2 * np.pi) - np.pi
                 cands.append(q_r)
                 corrs.append((f.lk_ref[good][inl], dst[inl]))
+        # The colour search: wherever the feature's colours sit inside its outline and not in the
+        # ring around it, within a window the motion model's uncertainty sets.
+        radius = (0.5 + 0.25 * min(f.coasting, 8)) * f.size + \
+            float(np.linalg.norm(f.kf.velocity[2:])) + 3.0 * float(np.max(f.kf.innovation_std()[2:]))
+        found = f.color.search(qp, rgb, hinv_cur, radius)
+        if found is not None:
+            q_c = qp.copy()
+            q_c[2:4] = apply(h_cur, found[0][None])[0]
+            cands.append(q_c)
+            corrs.append((None, None))
         # One crop of frame t around every candidate pose, with room for the LM to move.
-        pts = np.vstack([apply(hinv_cur, _map(q, f.center, f.model.points)) for q in cands])
+        pts = np.vstack([apply(hinv_cur, _map(q, f.center, f.color.pts)) for q in cands])
         pad = 0.25 * f.size + 3.0 * float(np.max(f.kf.innovation_std()[2:])) + 6.0
         x0, y0, x1, y1 = _crop(rgb, pts, pad)
         if x1 - x0 < 2 or y1 - y0 < 2:   # entirely outside the image
@@ -230,28 +233,30 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
             continue
         sub = rgb[y0:y1, x0:x1]
         fine = appearance_image(sub, 1.0)
+        post = f.color.posterior(sub)
         org = (x0, y0)
-        es = [f.model.energy(q, fine, org, hinv_cur)[0] for q in cands]
-        best = int(np.argmin(es))
+
+        scored = [_cost(f, q, fine, post, org, hinv_cur) for q in cands]
+        cs, es = [c for c, _ in scored], [e for _, e in scored]
+        best = int(np.argmin(cs))
         if np.exp(-f.lam * es[best]) < _CONFIDENT:   # no candidate matches well: search for it
-            # The window grows while the feature is lost: it may reappear where the motion model
-            # did not send it (behind an occluder the filter only coasts).
-            radius = (0.5 + 0.25 * min(f.coasting, 8)) * f.size + \
-                float(np.linalg.norm(f.kf.velocity[2:])) + 3.0 * float(np.max(f.kf.innovation_std()[2:]))
             q_s = template_search(f.template, f.center, qp, rgb, h_cur, radius)
             if q_s is not None:
-                pts = apply(hinv_cur, _map(q_s, f.center, f.model.points))
+                pts = apply(hinv_cur, _map(q_s, f.center, f.color.pts))
                 x0, y0, x1, y1 = _crop(rgb, np.vstack([pts, _crop_corners(x0, y0, x1, y1)]), pad)
                 sub = rgb[y0:y1, x0:x1]
                 fine = appearance_image(sub, 1.0)
+                post = f.color.posterior(sub)
                 org = (x0, y0)
-                es = [f.model.energy(q, fine, org, hinv_cur)[0] for q in cands]
-                e_s = f.model.energy(q_s, fine, org, hinv_cur)[0]
-                best = int(np.argmin(es))
+                scored = [_cost(f, q, fine, post, org, hinv_cur) for q in cands]
+                cs, es = [c for c, _ in scored], [e for _, e in scored]
+                best = int(np.argmin(cs))
+                c_s, e_s = _cost(f, q_s, fine, post, org, hinv_cur)
                 # Only a clear re-acquisition may override the prediction and correspondences.
-                if np.exp(-f.lam * e_s) >= threshold and e_s < 0.5 * es[best]:
+                if np.exp(-f.lam * e_s) >= threshold and c_s < 0.5 * cs[best]:
                     cands.append(q_s)
                     corrs.append((None, None))
+                    cs.append(c_s)
                     es.append(e_s)
                     best = len(cands) - 1
         start, corr = cands[best], corrs[best]
@@ -263,7 +268,11 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
         if np.exp(-f.lam * es[best]) < _CONFIDENT:
             free = (False, False, True, True)
             start = np.concatenate([qp[:2], start[2:]])
-        q_lm = f.model.refine(start, fine, org, hinv_cur, *corr, free=free)
+        extra = f.color.residuals(post, org, hinv_cur, _COLOR_STRENGTH * len(f.model.points))
+        q_lm = f.model.refine(start, fine, org, hinv_cur, *corr, free=free, extra=extra)
+        # The refinement must not make the fit worse than where it started.
+        if _cost(f, q_lm, fine, post, org, hinv_cur)[0] > _cost(f, start, fine, post, org, hinv_cur)[0]:
+            q_lm = start
         e_lm, inside = f.model.energy(q_lm, fine, org, hinv_cur)
         lik = min(np.exp(-f.lam * e_lm), inside)
         q = f.kf.update(q_lm, lik)
@@ -287,6 +296,13 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
                 f.template = template_now(f.template_f, f.center, q, fine, org, h_cur) or f.template
         out.append((q, e, lik))
     return out
+
+
+def _cost(f, q, fine, post, org, hinv):
+    """(cost, E): Eq. (2)'s ``E`` and ``-ln L = lambda E`` plus the colour fit on the same scale
+    (both about 1.4 for a replaced feature), at pose ``q`` in the crop at image ``org``."""
+    e_p = f.model.energy(q, fine, org, hinv)[0]
+    return f.lam * e_p + _COLOR_WEIGHT * f.color.normalized(q, post, org, hinv), e_p
 
 
 def _keep_in_view(f, qp, shape, h_cur):
@@ -424,7 +440,7 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
 
 def _fresh(f: _Feature) -> _Feature:
     return _Feature(f.name, f.fine.copy(), f.coarse.copy(), f.lk_ref, f.center, f.size, f.lam,
-                    f.q_prev.copy(), f.template_f)
+                    f.q_prev.copy(), f.template_f, f.color)
 
 
 def _backward_frames(get, frame):

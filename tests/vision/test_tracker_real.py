@@ -64,17 +64,18 @@ def soccer():
 
 
 def test_soccer_ball_is_not_lost(soccer):
-    """Measured: median 19.7 px over frames 0-23 (CSRT 17.6 px; the GT is the visible part, so
-    behind the tree and pole it jumps); before the adaptive appearance model, the luminance
-    contrast channel and the coasting limits the ball was lost from frame 4 (median > 300 px)."""
+    """Measured: median 7.6 px over frames 0-23 (CSRT 17.6 px; the GT is the visible part, so
+    behind the tree and pole it jumps); 19.7 px before the colour-posterior term, and before the
+    adaptive appearance model, the luminance contrast channel and the coasting limits the ball
+    was lost from frame 4 (median > 300 px)."""
     ours, _, track = soccer
     assert np.isfinite(ours).all()
     assert np.median(ours) < 30.0
     assert np.median(ours[:3]) < 10.0
 
 
-@pytest.mark.xfail(strict=True, reason="target of issue 3 not met yet: mcflow lags the rolling ball "
-                   "through the tree occlusion (see the lead's report)")
 def test_soccer_ball_beats_csrt(soccer):
+    """The colour-posterior term (interior on the ball's colours, a ring around it off them) keeps
+    the rolling ball's position and scale through the texture change and the tree."""
     ours, theirs, _ = soccer
     assert np.median(ours) < 0.8 * np.median(theirs)
