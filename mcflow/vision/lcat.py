@@ -40,8 +40,10 @@ def apply(m: np.ndarray, pts: np.ndarray) -> np.ndarray:
     """Apply a 3x3 matrix (LCAT or homography) to (N, 2) points; returns (N, 2) float64."""
     p = np.asarray(pts, np.float64).reshape(-1, 2)
     h = p @ m[:2, :2].T + m[:2, 2]
-    if m.shape[0] == 3 and not np.allclose(m[2], [0, 0, 1]):  # a projective homography
-        h = h / (p @ m[2, :2] + m[2, 2])[:, None]
+    if m.shape[0] == 3:
+        a, b, c = float(m[2, 0]), float(m[2, 1]), float(m[2, 2])
+        if a != 0.0 or b != 0.0 or c != 1.0:  # a projective homography (plain floats: this is hot)
+            h = h / (p @ m[2, :2] + m[2, 2])[:, None]
     return h
 
 
