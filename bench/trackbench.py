@@ -397,7 +397,7 @@ def run_mcflow(frames, outlines: dict[str, np.ndarray], frame: int = 0, *, depth
     if missing:
         res.error = f"not available ({missing})"
         return res
-    from mcflow.vision.camera import estimate_camera
+    from mcflow.vision.camera import estimate_camera, outline_exclusion
     from mcflow.vision.pipeline import track_clip
 
     try:
@@ -405,7 +405,7 @@ def run_mcflow(frames, outlines: dict[str, np.ndarray], frame: int = 0, *, depth
         kw = {}
         if exclude_outlines:
             h, w = np.asarray(frames.get(frame)).shape[:2]
-            kw["exclude"] = outline_exclusion(outlines, frame, h, w)
+            kw["exclude"] = outline_exclusion(outlines, frame, (w, h))
         cam = estimate_camera(frames, reference=0, **kw)
         res.homographies = np.asarray(cam.homographies, np.float64)
         t1 = time.perf_counter()
@@ -425,16 +425,6 @@ def run_mcflow(frames, outlines: dict[str, np.ndarray], frame: int = 0, *, depth
         res.depth = dict(result.depth or {})
     res.seconds["total"] = sum(res.seconds.values())
     return res
-
-
-def outline_exclusion(outlines: dict[str, np.ndarray], frame: int, height: int, width: int, grow: int = 8):
-    """``estimate_camera(exclude=...)``: a callable marking the outlined features (grown by
-    ``grow`` px) in the one frame where they are known, None elsewhere."""
-    m = np.zeros((height, width), np.uint8)
-    for p in outlines.values():
-        m |= polygon_mask(p, height, width).astype(np.uint8)
-    m = cv2.dilate(m, np.ones((2 * grow + 1, 2 * grow + 1), np.uint8)).astype(bool)
-    return lambda t: m if t == frame else None
 
 
 def fmt(v, spec: str = ".1f") -> str:

@@ -4,17 +4,27 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..engine.node import Frames, Progress, node
+from ..engine.node import File, Frames, Progress, node
 
 
 @node()
-def camera(frames: Frames, *, reference: int = 0, max_corners: int = 1000, ransac_px: float = 1.0,
-           progress: Progress) -> Any:
-    """Homographies frame -> reference frame (Harris + LK, RANSAC, Levenberg-Marquardt, chained)."""
-    from ..vision.camera import estimate_camera
+def camera(frames: Frames, *, reference: int = 0, exclude: File | dict | None = None, max_corners: int = 1000,
+           ransac_px: float = 1.0, progress: Progress) -> Any:
+    """Homographies frame -> reference frame (Harris + LK, RANSAC, Levenberg-Marquardt, chained).
+
+    `exclude`: outlines (the `track` node's format) of moving features, kept out of the estimate.
+    """
+    from ..vision.camera import estimate_camera, outline_exclusion
 
     n = len(frames)
     if not 0 <= reference < n:
         raise ValueError(f"reference frame {reference} is outside the clip (0..{n - 1})")
-    return estimate_camera(frames, reference=reference, progress=progress, max_corners=max_corners,
-                           ransac_px=ransac_px)
+    mask = None
+    if exclude is not None:
+        from ..vision.outlines import load_outlines
+
+        size = (int(frames.info["width"]), int(frames.info["height"]))
+        out = load_outlines(exclude, image_size=size)
+        mask = outline_exclusion(dict(out.features), out.frame, size)
+    return estimate_camera(frames, reference=reference, exclude=mask, progress=progress,
+                           max_corners=max_corners, ransac_px=ransac_px)

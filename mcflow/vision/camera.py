@@ -352,3 +352,24 @@ def viewport_montage(frames, homographies, *, every: int = 10, max_size: int = 1
         q = quad * scale - scale * lo - 0.5
         cv2.polylines(canvas, [np.rint(q * 16).astype(np.int32)], True, _YELLOW, 2, cv2.LINE_8, 4)
     return canvas
+
+
+def outline_exclusion(outlines: dict[str, np.ndarray], frame: int, size: tuple[int, int], grow: int = 8):
+    """An ``exclude`` for :func:`estimate_camera`: the outlined features, grown by ``grow`` px, in
+    the one frame where they are known (None elsewhere).
+
+    That frame is the first keyframe when it is frame 0, so the features' corners stay out of
+    every match against it, not just one pair.
+
+    Parameters
+    ----------
+    outlines : dict of (N, 2) polygons, image pixels of ``frame``.
+    size : (width, height) of the frames.
+    """
+    from .outlines import polygon_mask
+
+    m = np.zeros((size[1], size[0]), np.uint8)
+    for p in outlines.values():
+        m |= polygon_mask(p, size).astype(np.uint8)
+    m = cv2.dilate(m, np.ones((2 * grow + 1, 2 * grow + 1), np.uint8)).astype(bool)
+    return lambda t: m if t == frame else None

@@ -49,3 +49,17 @@ def test_track_graph_exports_the_schema_and_tracks_the_crossing(workdir):
             assert np.median(err[hidden]) <= 3.0
             occ = np.array([f["occluded"] for f in js["features"][name]["frames"]])
             assert occ[hidden].mean() > 0.5, "the hidden stretch is flagged occluded"
+
+
+@pytest.mark.slow
+def test_camera_can_exclude_the_outlined_features(workdir):
+    assert main(["synth", "bounce", "-o", "c.mp4", "--outlines", "o.json", "--truth", "truth.json",
+                 "--frames", "24", "--size", "320x180", "--camera", "panzoom"]) == 0
+    sets = ["--set", "source.path=c.mp4", "--set", "camera.exclude=o.json"]
+    assert main(["export", str(TRACK), "camera", *sets, "-o", "cam.json"]) == 0
+    est = np.asarray(json.loads((workdir / "cam.json").read_text())["homographies"])
+    truth = np.asarray(json.loads((workdir / "truth.json").read_text())["camera"])
+    from mcflow.vision.camera import reprojection_error
+
+    err = [np.median(reprojection_error(e, t, 320, 180)) for e, t in zip(est, truth)]
+    assert np.median(err) <= 0.5
