@@ -45,10 +45,18 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"mcflow {__version__}")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     p.add_argument("--cache", metavar="DIR", help="cache folder (default $MCFLOW_CACHE or ./.mcflow)")
+    # the same two options after the command too (`mcflow run g.yaml --cache DIR`)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    common.add_argument("--cache", metavar="DIR", default=argparse.SUPPRESS,
+                        help="cache folder (default $MCFLOW_CACHE or ./.mcflow)")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
+    def command(name: str, **kw) -> argparse.ArgumentParser:
+        return sub.add_parser(name, parents=[common], **kw)
+
     def graph_cmd(name: str, help: str) -> argparse.ArgumentParser:
-        c = sub.add_parser(name, help=help, description=help)
+        c = command(name, help=help, description=help)
         c.add_argument("graph", help="graph YAML file (or the name of a shipped graph, e.g. demo)")
         c.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
                        help="override a param (NODE.PARAM=VALUE or style.SECTION.PARAM=VALUE; VALUE is YAML)")
@@ -67,14 +75,14 @@ def _parser() -> argparse.ArgumentParser:
     e = graph_cmd("export", "write a node's output as JSON (computing what is not cached)")
     e.add_argument("node", help="node name")
     e.add_argument("-o", "--output", metavar="FILE", required=True, help="JSON file to write ('-' for stdout)")
-    c = sub.add_parser("clean", help="remove cache entries", description="Remove cache entries: everything by "
+    c = command("clean", help="remove cache entries", description="Remove cache entries: everything by "
                        "default, or only old ones, or least recently used down to a size.")
     c.add_argument("--older-than", type=float, metavar="DAYS", help="remove entries unused for DAYS days")
     c.add_argument("--max-size", type=_size, metavar="SIZE", help="shrink the cache to SIZE (e.g. 500M, 2G)")
-    sub.add_parser("cache", help="show the cache's size and entry count", description="Show the cache's size "
+    command("cache", help="show the cache's size and entry count", description="Show the cache's size "
                    "and entry count.")
-    sub.add_parser("ops", help="list the ops and their params", description="List the ops and their params.")
-    y = sub.add_parser("synth", help="write a synthetic clip with its outlines and ground truth",
+    command("ops", help="list the ops and their params", description="List the ops and their params.")
+    y = command("synth", help="write a synthetic clip with its outlines and ground truth",
                        description="Write a synthetic clip (bounce, pendulum, crossing) as video, with the frame-0 "
                        "outlines as JSON (for `track`) and the exact ground truth as JSON.")
     y.add_argument("scene", choices=("bounce", "pendulum", "crossing"))
@@ -87,7 +95,7 @@ def _parser() -> argparse.ArgumentParser:
     y.add_argument("--lighting", type=float, default=0.0, help="lighting ramp amplitude (0.3 = 30 %%)")
     y.add_argument("--noise", type=float, default=0.0, help="sensor noise sigma, 8-bit levels")
     y.add_argument("--seed", type=int, default=0)
-    d = sub.add_parser("demo", help="run the shipped demo graph (writes demo.mp4)",
+    d = command("demo", help="run the shipped demo graph (writes demo.mp4)",
                        description="Run the shipped demo graph on a synthetic bouncing ball; writes demo.mp4.")
     d.add_argument("-o", "--output", metavar="OUT", help="output video (default demo.mp4)")
     d.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
