@@ -180,6 +180,18 @@ def _lk_feature(gray_prev, gray_cur, p0, inits, win):
     return out
 
 
+def _score_crop(f, rgb, box, cands, hinv_cur):
+    """The crop ``box`` of frame ``rgb``, the feature's appearance and colour posterior over it, its
+    origin, and the costs and energies of each candidate pose there."""
+    x0, y0, x1, y1 = box
+    sub = rgb[y0:y1, x0:x1]
+    fine = appearance_image(sub, 1.0)
+    post = f.color.posterior(sub)
+    org = (x0, y0)
+    scored = [_cost(f, q, fine, post, org, hinv_cur) for q in cands]
+    return sub, fine, post, org, [c for c, _ in scored], [e for _, e in scored]
+
+
 def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
     """One frame for every feature; returns [(q, E, L)] in ``feats`` order."""
     hinv_prev, hinv_cur = np.linalg.inv(h_prev), np.linalg.inv(h_cur)
@@ -231,25 +243,14 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
             f.kf.x[:, 1] *= 0.85
             f.q_prev = q
             continue
-        sub = rgb[y0:y1, x0:x1]
-        fine = appearance_image(sub, 1.0)
-        post = f.color.posterior(sub)
-        org = (x0, y0)
-
-        scored = [_cost(f, q, fine, post, org, hinv_cur) for q in cands]
-        cs, es = [c for c, _ in scored], [e for _, e in scored]
+        sub, fine, post, org, cs, es = _score_crop(f, rgb, (x0, y0, x1, y1), cands, hinv_cur)
         best = int(np.argmin(cs))
         if np.exp(-f.lam * es[best]) < _CONFIDENT:   # no candidate matches well: search for it
             q_s = template_search(f.template, f.center, qp, rgb, h_cur, radius)
             if q_s is not None:
                 pts = apply(hinv_cur, _map(q_s, f.center, f.color.pts))
                 x0, y0, x1, y1 = _crop(rgb, np.vstack([pts, _crop_corners(x0, y0, x1, y1)]), pad)
-                sub = rgb[y0:y1, x0:x1]
-                fine = appearance_image(sub, 1.0)
-                post = f.color.posterior(sub)
-                org = (x0, y0)
-                scored = [_cost(f, q, fine, post, org, hinv_cur) for q in cands]
-                cs, es = [c for c, _ in scored], [e for _, e in scored]
+                sub, fine, post, org, cs, es = _score_crop(f, rgb, (x0, y0, x1, y1), cands, hinv_cur)
                 best = int(np.argmin(cs))
                 c_s, e_s = _cost(f, q_s, fine, post, org, hinv_cur)
                 # Only a clear re-acquisition may override the prediction and correspondences.
