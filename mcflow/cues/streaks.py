@@ -36,8 +36,7 @@ def resample_polyline(points: np.ndarray, spacing: float) -> tuple[np.ndarray, n
     return np.stack([x, y], 1).astype(np.float32), (at / total).astype(np.float32)
 
 
-def streak_discs(path: np.ndarray, visible: np.ndarray | None, t: int, radius: float,
-                 style: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def streak_discs(path: np.ndarray, t: int, radius: float, style: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Discs of the streaks trailing a feature at frame ``t``.
 
     Three streaks are attached to the trailing edge (behind the centroid, at
@@ -49,8 +48,6 @@ def streak_discs(path: np.ndarray, visible: np.ndarray | None, t: int, radius: f
     ----------
     path : (T, 2) float array
         Feature centroid per frame, image pixels.
-    visible : (T,) float array or None
-        Visible fraction per frame (unused frames still carry the path).
     t : int
         Frame index.
     radius : float

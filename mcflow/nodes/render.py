@@ -36,12 +36,12 @@ def render(t, frames: Frame, track, *, opacity: Annotated[float, Range(0, 1)] = 
 
     h, w = frames.shape[:2]
     centers, radii, colors, holes = [], [], [], []
-    for path, radius in _paths(track, t):
-        c, r, a = streak_discs(path, None, t, radius, style["streak"])
+    for path, now, radius in _paths(track, t, int(style["streak"]["duration"])):
+        c, r, a = streak_discs(path, now, radius, style["streak"])
         centers.append(c)
         radii.append(r)
         colors.append(a)
-        holes.append((path[min(t, len(path) - 1)], radius))
+        holes.append((path[now], radius))
     c = np.concatenate(centers) if centers else np.zeros((0, 2), np.float32)
     r = np.concatenate(radii) if radii else np.zeros(0, np.float32)
     col = np.concatenate(colors) if colors else np.zeros((0, 4), np.float32)
@@ -55,17 +55,21 @@ def render(t, frames: Frame, track, *, opacity: Annotated[float, Range(0, 1)] = 
     return layer
 
 
-def _paths(track, t: int):
-    """(centroid path in image pixels (T, 2), feature radius at t) per feature, from a `track` node's
-    TrackSet or from `synthetic_truth`."""
+def _paths(track, t: int, span: int):
+    """Per feature: its centroid path in image pixels over frames t - span .. t (no more is needed,
+    and a TrackSet's centroids are computed per frame), the index of frame t in it, and the
+    feature's radius at t; from a `track` node's TrackSet or from `synthetic_truth`."""
     import numpy as np
 
-    from ..vision.tracks import TrackSet, polygon_area
+    from ..vision.outlines import polygon_area
+    from ..vision.tracks import TrackSet
 
     if isinstance(track, TrackSet):
         for ft in track.features.values():
-            r0 = float(np.sqrt(polygon_area(ft.contour_ref) / np.pi))
-            yield ft.centroid(track.homographies), r0 * float(ft.lcat[min(t, len(ft) - 1), 0])
+            now = min(t, len(ft) - 1)
+            lo = max(0, now - span)
+            r0 = float(np.sqrt(abs(polygon_area(ft.contour_ref)) / np.pi))
+            yield ft.centroid(track.homographies, range(lo, now + 1)), now - lo, r0 * float(ft.lcat[now, 0])
     else:
         for feat in track["features"].values():
-            yield feat["center"], feat["radius"]
+            yield feat["center"], min(t, len(feat["center"]) - 1), feat["radius"]

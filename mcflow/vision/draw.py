@@ -34,7 +34,7 @@ def draw_tracks(frame: np.ndarray, tracks: TrackSet, t: int, depth: dict[str, in
         contour = ft.contour(t, h)
         pts = np.round(contour * 4).astype(np.int32).reshape(-1, 1, 2)
         cv2.polylines(out, [pts], True, col, 1 if occluded else 2, cv2.LINE_AA, shift=2)
-        c = _centroid_at(ft, t, h)
+        c = ft.centroid_at(t, h)
         cx, cy = int(round(c[0])), int(round(c[1]))
         cv2.drawMarker(out, (cx, cy), col, cv2.MARKER_CROSS, 10, 2, cv2.LINE_AA)
         label = f"{name} d{depth.get(name, '?')} L{ft.confidence[t]:.2f}" + (" occluded" if occluded else "")
@@ -43,10 +43,3 @@ def draw_tracks(frame: np.ndarray, tracks: TrackSet, t: int, depth: dict[str, in
     cv2.putText(out, f"t={t}", (8, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
     return out
 
-
-def _centroid_at(ft, t: int, homography: np.ndarray) -> np.ndarray:
-    from .lcat import apply
-    from .tracks import polygon_centroid
-
-    ref = apply(ft.matrix(t), polygon_centroid(ft.contour_ref)[None])
-    return apply(np.linalg.inv(homography), ref)[0]

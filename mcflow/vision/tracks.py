@@ -58,22 +58,22 @@ class FeatureTrack:
             c = apply(np.linalg.inv(homography), c)
         return c.astype(np.float32)
 
+    def centroid_at(self, t: int, homography: np.ndarray | None = None) -> np.ndarray:
+        """(2,) area centroid at frame t: compensated, or in frame t's image pixels when the
+        frame's ``homography`` (frame t -> reference) is given."""
+        c = apply(self.matrix(t), polygon_centroid(self.contour_ref)[None])
+        if homography is not None:
+            c = apply(np.linalg.inv(homography), c)
+        return c[0]
+
     def centroid_ref(self) -> np.ndarray:
         """(T, 2) area centroid per frame, compensated coordinates."""
-        c0 = polygon_centroid(self.contour_ref)
-        return np.stack([apply(self.matrix(t), c0[None])[0] for t in range(len(self))])
+        return np.stack([self.centroid_at(t) for t in range(len(self))])
 
-    def centroid(self, homographies: np.ndarray) -> np.ndarray:
-        """(T, 2) area centroid per frame in image coordinates of each frame."""
-        ref = self.centroid_ref()
-        return np.stack([apply(np.linalg.inv(homographies[t]), ref[t][None])[0] for t in range(len(self))])
-
-
-def polygon_area(poly: np.ndarray) -> float:
-    """Unsigned area (px^2) of a simple polygon (N, 2)."""
-    p = np.asarray(poly, np.float64)
-    x, y = p[:, 0], p[:, 1]
-    return float(abs((x * np.roll(y, -1) - np.roll(x, -1) * y).sum()) / 2.0)
+    def centroid(self, homographies: np.ndarray, frames: range | None = None) -> np.ndarray:
+        """(len(frames), 2) area centroid in image coordinates of each frame (all frames by default)."""
+        ts = range(len(self)) if frames is None else frames
+        return np.stack([self.centroid_at(t, homographies[t]) for t in ts]).reshape(-1, 2)
 
 
 def polygon_centroid(poly: np.ndarray) -> np.ndarray:

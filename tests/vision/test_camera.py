@@ -17,20 +17,9 @@ from mcflow.vision.camera import (
     reprojection_error,
     viewport_montage,
 )
+from tests.vision.sources import Progress, Source
 
 W, H, T = 320, 180, 36
-
-
-class Frames:
-    """A frame source over a list (or anything indexable)."""
-
-    def __init__(self, items, n=None):
-        self.get = items.__getitem__
-        self.n = len(items) if n is None else n
-        self.reads = 0
-
-    def __len__(self):
-        return self.n
 
 
 def scene(camera, seed=0, kind="crossing", frames=T):
@@ -66,9 +55,9 @@ def test_pan_through_h264_within_half_pixel(tmp_path):
             w.write(sc.frame(t))
     reader = open_frames(path)
     masks = moving_masks(sc)
-    src = Frames(reader, len(reader))
+    src = Source(reader, len(reader))
     with_ex = grid_errors(estimate_camera(src, exclude=masks.__getitem__), sc.truth.camera)
-    without = grid_errors(estimate_camera(Frames(reader, len(reader))), sc.truth.camera)
+    without = grid_errors(estimate_camera(Source(reader, len(reader))), sc.truth.camera)
     reader.close()
     for err in (with_ex, without):
         assert np.median(err) <= 0.5
@@ -78,20 +67,20 @@ def test_pan_through_h264_within_half_pixel(tmp_path):
 def test_panzoom_within_half_pixel_and_keyframes_limit_drift():
     sc = scene("panzoom", seed=2, kind="bounce")
     frames = [sc.frame(t) for t in range(T)]
-    res = estimate_camera(Frames(frames))
+    res = estimate_camera(Source(frames))
     err = grid_errors(res, sc.truth.camera)
     assert np.median(err) <= 0.5
     assert np.percentile(err, 95) <= 1.0
     assert res.inliers[0] == 0 and res.rms[0] == 0.0
     assert (res.inliers[1:] >= 50).all()
     assert (res.rms[1:] > 0).all() and (res.rms[1:] < 0.5).all()
-    chained = grid_errors(estimate_camera(Frames(frames), keyframes=False), sc.truth.camera)
+    chained = grid_errors(estimate_camera(Source(frames), keyframes=False), sc.truth.camera)
     assert np.median(err[-5:]) <= np.median(chained[-5:]) + 0.05
 
 
 def test_static_camera_is_identity():
     sc = scene("static", seed=3)
-    res = estimate_camera(Frames([sc.frame(t) for t in range(20)]))
+    res = estimate_camera(Source([sc.frame(t) for t in range(20)]))
     err = np.stack([reprojection_error(h, np.eye(3), W, H) for h in res.homographies])
     assert err.max() <= 0.1
     assert res.homographies.shape == (20, 3, 3) and res.homographies.dtype == np.float64
@@ -100,17 +89,9 @@ def test_static_camera_is_identity():
 def test_reference_frame_rebases_and_progress_reports():
     sc = scene("pan", seed=5, frames=16)
     frames = [sc.frame(t) for t in range(16)]
-    calls = []
-
-    class Bar:
-        def update(self, n):
-            calls.append(n)
-
-        def close(self):
-            calls.append("closed")
-
-    res = estimate_camera(Frames(frames), reference=8, progress=lambda total: calls.append(("total", total)) or Bar())
-    assert calls[0] == ("total", 16) and calls[-1] == "closed" and sum(c for c in calls if isinstance(c, int)) == 16
+    bar = Progress()
+    res = estimate_camera(Source(frames), reference=8, progress=bar)
+    assert bar.totals == [16] and bar.ticks[-1] == "closed" and sum(bar.ticks[:-1]) == 16
     assert res.reference == 8
     np.testing.assert_allclose(res.homographies[8], np.eye(3), atol=1e-12)
     truth = np.linalg.inv(sc.truth.camera[8]) @ sc.truth.camera
@@ -119,7 +100,7 @@ def test_reference_frame_rebases_and_progress_reports():
 
 
 def test_one_frame_clip_is_identity():
-    res = estimate_camera(Frames([scene("pan").frame(0)]))
+    res = estimate_camera(Source([scene("pan").frame(0)]))
     assert res.homographies.shape == (1, 3, 3)
     np.testing.assert_array_equal(res.homographies[0], np.eye(3))
     assert res.rms.tolist() == [0.0] and res.inliers.tolist() == [0]
@@ -130,7 +111,7 @@ def test_flat_frames_degenerate_to_identity():
     h, n, rms = pair_homography(grey, grey.copy())
     np.testing.assert_array_equal(h, np.eye(3))
     assert n == 0 and rms == 0.0
-    res = estimate_camera(Frames([grey] * 4))
+    res = estimate_camera(Source([grey] * 4))
     np.testing.assert_array_equal(res.homographies, np.tile(np.eye(3), (4, 1, 1)))
     assert (res.inliers == 0).all()
 
@@ -138,25 +119,25 @@ def test_flat_frames_degenerate_to_identity():
 def test_exclude_mask_must_match_frame():
     frames = [scene("static").frame(t) for t in range(2)]
     with pytest.raises(ValueError, match="exclude mask"):
-        estimate_camera(Frames(frames), exclude=lambda t: np.zeros((10, 10), bool))
+        estimate_camera(Source(frames), exclude=lambda t: np.zeros((10, 10), bool))
 
 
 def test_montage_canvas_and_yellow_outlines():
     static = [scene("static").frame(0)] * 3
-    img = viewport_montage(Frames(static), np.tile(np.eye(3), (3, 1, 1)), every=1)
+    img = viewport_montage(Source(static), np.tile(np.eye(3), (3, 1, 1)), every=1)
     assert img.shape == (H, W, 3) and img.dtype == np.uint8
     yellow = np.all(img == (255, 255, 0), axis=2)
     assert yellow[0].mean() > 0.9 and yellow[:, -1].mean() > 0.9 and yellow[H // 2, 5:-5].sum() == 0
 
     sc = scene("pan", frames=21)
     hom = sc.truth.camera[:21]
-    img = viewport_montage(Frames([sc.frame(t) for t in range(21)]), hom, every=10)
+    img = viewport_montage(Source([sc.frame(t) for t in range(21)]), hom, every=10)
     xs = [h[0, 2] for h in hom[::10]]  # a pan: x offsets of the viewports (nearly pure shifts)
     assert abs(img.shape[1] - (W + max(xs) - min(xs))) <= 3
     yellow = np.all(img == (255, 255, 0), axis=2)
     cols = np.flatnonzero(yellow[img.shape[0] // 2])
     assert len(cols) >= 6  # three viewports, two edges each (some 2 px wide)
-    small = viewport_montage(Frames([sc.frame(t) for t in range(21)]), hom, every=10, max_size=200)
+    small = viewport_montage(Source([sc.frame(t) for t in range(21)]), hom, every=10, max_size=200)
     assert max(small.shape[:2]) == 200
 
 
@@ -170,7 +151,6 @@ def test_a_moving_subject_on_a_bare_wall_is_not_camera_motion():
         x, y = 40 + 12 * t, 60 + 3 * t
         img[y:y + 60, x:x + 60] = patch
         frames.append(img)
-    src = type("S", (), {"__len__": lambda s: len(frames), "get": lambda s, t: frames[t]})()
-    res = estimate_camera(src)
+    res = estimate_camera(Source(frames))
     grid = reprojection_error(res.homographies[-1], np.eye(3), 320, 180)
     assert grid.max() < 0.5, grid.max()

@@ -15,32 +15,7 @@ from mcflow.vision.lcat_fit import hs_image
 from mcflow.vision.occlusion import occluded_points, occluder_of, occlusion_evidence
 from mcflow.vision.outlines import largest_contour, shrink_wrap, simplify_contour
 from mcflow.vision.tracks import FeatureTrack
-
-
-class SceneFrames:
-    """A synthetic scene as a frame source (``len`` + ``get``)."""
-
-    def __init__(self, scene):
-        self.scene = scene
-        self.calls = 0
-
-    def __len__(self):
-        return self.scene.frames
-
-    def get(self, t):
-        self.calls += 1
-        return self.scene.frame(t)
-
-
-class ReaderFrames:
-    def __init__(self, reader):
-        self.reader = reader
-
-    def __len__(self):
-        return len(self.reader)
-
-    def get(self, t):
-        return self.reader[t]
+from tests.vision.sources import Progress, Source
 
 
 def true_tracks(scene, contours: str = "mask", only=None) -> dict[str, FeatureTrack]:
@@ -118,21 +93,10 @@ def test_occluder_of_is_the_only_containing_contour():
 def test_crossing_box_occludes_ball(camera, contours):
     scene = make_scene("crossing", camera=camera, noise=2.0, lighting=0.3)
     assert scene.truth.depth == {"ball": 1, "box": 0}
-    src = SceneFrames(scene)
-    ticks = []
-
-    class Bar:
-        def update(self, n):
-            ticks.append(n)
-
-        def close(self):
-            ticks.append("closed")
-
-    totals = []
-    ev = occlusion_evidence(src, scene.truth.camera, true_tracks(scene, contours),
-                            progress=lambda total: totals.append(total) or Bar())
+    src, bar = Source(scene), Progress()
+    ev = occlusion_evidence(src, scene.truth.camera, true_tracks(scene, contours), progress=bar)
     assert src.calls == scene.frames                          # one streaming pass
-    assert totals == [scene.frames] and sum(ticks[:-1]) == scene.frames and ticks[-1] == "closed"
+    assert bar.totals == [scene.frames] and sum(bar.ticks[:-1]) == scene.frames and bar.ticks[-1] == "closed"
     hidden = hidden_frames(scene)
     assert hidden >= 8
     assert abs(ev.get(("box", "ball"), 0) - hidden) <= 3, (ev, hidden)
@@ -149,7 +113,7 @@ def test_crossing_through_h264(tmp_path):
         for t in range(scene.frames):
             vw.write(scene.frame(t))
     with open_frames(path) as reader:
-        ev = occlusion_evidence(ReaderFrames(reader), scene.truth.camera, true_tracks(scene, "wrapped"))
+        ev = occlusion_evidence(Source(reader), scene.truth.camera, true_tracks(scene, "wrapped"))
     hidden = hidden_frames(scene)
     assert abs(ev.get(("box", "ball"), 0) - hidden) <= 3, (ev, hidden)
     assert ev.get(("ball", "box"), 0) <= 1, ev
@@ -166,7 +130,7 @@ def test_tracking_jitter_is_not_occlusion():
         lcat[1:, 2:] += rng.normal(0.0, 1.0, (len(lcat) - 1, 2))
         lcat[1:, 1] += rng.normal(0.0, 0.005, len(lcat) - 1)
         tracks[name] = FeatureTrack(name, 0, tr.contour_ref, lcat, tr.confidence, tr.error, tr.occluded)
-    ev = occlusion_evidence(SceneFrames(scene), scene.truth.camera, tracks)
+    ev = occlusion_evidence(Source(scene), scene.truth.camera, tracks)
     assert ev.get(("box", "ball"), 0) >= hidden_frames(scene) - 4, ev
     assert ("ball", "box") not in ev, ev
     assert depth_order(ev, scene.truth.features)[0] == {"box": 0, "ball": 1}
@@ -174,20 +138,20 @@ def test_tracking_jitter_is_not_occlusion():
 
 def test_no_occlusion_no_evidence():
     scene = make_scene("bounce", camera="pan", noise=2.0, lighting=0.3, frames=48)
-    assert occlusion_evidence(SceneFrames(scene), scene.truth.camera, true_tracks(scene)) == {}
+    assert occlusion_evidence(Source(scene), scene.truth.camera, true_tracks(scene)) == {}
 
 
 def test_untracked_occluder_gives_no_edge():
     scene = make_scene("crossing", noise=2.0)
     tracks = true_tracks(scene, only={"ball"})
-    assert occlusion_evidence(SceneFrames(scene), scene.truth.camera, tracks) == {}
+    assert occlusion_evidence(Source(scene), scene.truth.camera, tracks) == {}
 
 
 def test_fixed_threshold_and_min_fraction():
     scene = make_scene("crossing", noise=2.0)
     tracks = true_tracks(scene)
-    loose = occlusion_evidence(SceneFrames(scene), scene.truth.camera, tracks, threshold=0.15, min_fraction=0.05)
-    strict = occlusion_evidence(SceneFrames(scene), scene.truth.camera, tracks, threshold=0.15, min_fraction=0.6)
+    loose = occlusion_evidence(Source(scene), scene.truth.camera, tracks, threshold=0.15, min_fraction=0.05)
+    strict = occlusion_evidence(Source(scene), scene.truth.camera, tracks, threshold=0.15, min_fraction=0.6)
     # Needing 60 % of the points hidden keeps only the deepest frames of the occlusion.
     assert loose[("box", "ball")] > strict.get(("box", "ball"), 0) >= 1
     assert int((scene.truth.visible["ball"] < 0.4).sum()) - 2 <= strict[("box", "ball")] \
@@ -198,11 +162,11 @@ def test_contract_mismatch_is_an_error():
     scene = make_scene("crossing", frames=10)
     tracks = true_tracks(scene)
     with pytest.raises(ValueError, match="9 homographies for 10 frames"):
-        occlusion_evidence(SceneFrames(scene), scene.truth.camera[:9], tracks)
+        occlusion_evidence(Source(scene), scene.truth.camera[:9], tracks)
     short = {n: FeatureTrack(n, 0, t.contour_ref, t.lcat[:5], t.confidence[:5], t.error[:5], t.occluded[:5])
              for n, t in tracks.items()}
     with pytest.raises(ValueError, match="track 'ball' has 5 frames but the clip has 10"):
-        occlusion_evidence(SceneFrames(scene), scene.truth.camera, short)
+        occlusion_evidence(Source(scene), scene.truth.camera, short)
 
 
 def test_feature_leaving_the_frame_is_not_an_occlusion():
@@ -213,7 +177,7 @@ def test_feature_leaving_the_frame_is_not_an_occlusion():
     lcat = np.array(box.lcat)
     lcat[20:, 2] += 2000.0
     tracks["box"] = FeatureTrack("box", 0, box.contour_ref, lcat, box.confidence, box.error, box.occluded)
-    assert ("ball", "box") not in occlusion_evidence(SceneFrames(scene), scene.truth.camera, tracks)
+    assert ("ball", "box") not in occlusion_evidence(Source(scene), scene.truth.camera, tracks)
 
 
 def test_grid_samples_are_inside_the_contour():

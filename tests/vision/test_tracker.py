@@ -8,21 +8,9 @@ from mcflow.synth import make_scene
 from mcflow.vision.lcat import lcat_matrix
 from mcflow.vision.outlines import shrink_wrap
 from mcflow.vision.tracker import interpolate_occluded, track_features
+from tests.vision.sources import Progress, Source
 
 W, H, T = 640, 360, 48
-
-
-class _Frames:
-    """A frame source over a decoded H.264 clip (read sequentially, as the tracker does)."""
-
-    def __init__(self, reader):
-        self._r = reader
-
-    def __len__(self):
-        return len(self._r)
-
-    def get(self, t):
-        return self._r[t]
 
 
 def _wrapped(image, outlines):
@@ -42,7 +30,7 @@ def _h264(scene, tmp_path_factory):
 def crossing(request, tmp_path_factory):
     sc = make_scene("crossing", width=W, height=H, frames=T, camera=request.param, lighting=0.3, noise=2.0)
     reader = _h264(sc, tmp_path_factory)
-    tracks = track_features(_Frames(reader), sc.truth.camera, _wrapped(reader[0], sc.outlines), 0)
+    tracks = track_features(Source(reader), sc.truth.camera, _wrapped(reader[0], sc.outlines), 0)
     reader.close()
     return sc, tracks
 
@@ -51,7 +39,7 @@ def crossing(request, tmp_path_factory):
 def bounce(tmp_path_factory):
     sc = make_scene("bounce", width=W, height=H, frames=T, camera="pan", lighting=0.3, noise=2.0)
     reader = _h264(sc, tmp_path_factory)
-    tracks = track_features(_Frames(reader), sc.truth.camera, _wrapped(reader[0], sc.outlines), 0)
+    tracks = track_features(Source(reader), sc.truth.camera, _wrapped(reader[0], sc.outlines), 0)
     reader.close()
     return sc, tracks
 
@@ -116,7 +104,7 @@ def test_backward_from_a_later_outline_frame():
     # The frame-F outline in image coordinates: the frame-0 outline carried by the true motion.
     m = np.linalg.inv(tr.camera[f]) @ lcat_matrix(*tr.lcat["bob"][f]) @ tr.camera[0]
     poly = sc.outlines["bob"] @ m[:2, :2].T + m[:2, 2]
-    frames = type("S", (), {"__len__": lambda s: len(sc), "get": lambda s, t: sc.frame(t)})()
+    frames = Source(sc)
     track = track_features(frames, tr.camera, _wrapped(sc.frame(f), {"bob": poly}), f)["bob"]
     err = np.linalg.norm(track.centroid(tr.camera) - tr.center["bob"], axis=1)
     assert np.median(err) < 1.0 and err.max() < 3.0
@@ -125,21 +113,11 @@ def test_backward_from_a_later_outline_frame():
 
 def test_one_frame_clip_and_progress():
     sc = make_scene("bounce", width=160, height=90, frames=1)
-    calls = []
-
-    class Bar:
-        def update(self, n):
-            calls.append(n)
-
-        def close(self):
-            calls.append("closed")
-
-    frames = type("S", (), {"__len__": lambda s: 1, "get": lambda s, t: sc.frame(t)})()
-    out = track_features(frames, sc.truth.camera, _wrapped(sc.frame(0), sc.outlines), 0,
-                         progress=lambda total: Bar())
+    bar = Progress()
+    out = track_features(Source(sc), sc.truth.camera, _wrapped(sc.frame(0), sc.outlines), 0, progress=bar)
     tr = out["ball"]
     assert tr.lcat.shape == (1, 4) and not tr.occluded[0]
-    assert calls == [1, "closed"]
+    assert bar.ticks == [1, "closed"]
 
 
 def test_interpolate_occluded_is_linear_between_neighbours_and_holds_ends():
@@ -152,7 +130,7 @@ def test_interpolate_occluded_is_linear_between_neighbours_and_holds_ends():
 
 def test_bad_arguments():
     sc = make_scene("bounce", width=64, height=48, frames=2)
-    frames = type("S", (), {"__len__": lambda s: 2, "get": lambda s, t: sc.frame(t)})()
+    frames = Source(sc)
     with pytest.raises(ValueError, match="points"):
         track_features(frames, sc.truth.camera, sc.outlines, points="sift")
     with pytest.raises(ValueError, match="homographies"):

@@ -11,20 +11,10 @@ import pytest
 from mcflow.io import open_frames
 from mcflow.vision.outlines import shrink_wrap
 from mcflow.vision.tracker import track_features
+from tests.vision.sources import Source
 
 CLIP = Path(__file__).parents[2].parent / "shared" / "data" / "davis_soccerball"
 T = 24
-
-
-class _Frames:
-    def __init__(self, reader, n):
-        self._r, self._n = reader, n
-
-    def __len__(self):
-        return self._n
-
-    def get(self, t):
-        return self._r[t]
 
 
 def _rough_outline(mask):
@@ -46,7 +36,7 @@ def soccer():
     mask = cv2.imread(str(CLIP / "masks" / "00000.png"), cv2.IMREAD_UNCHANGED) > 0
     outline = _rough_outline(mask)
     reader = open_frames(CLIP / "frames")
-    frames = _Frames(reader, T)
+    frames = Source(reader, T)
     hom = np.tile(np.eye(3), (T, 1, 1))   # the camera is static (sub-pixel shift)
     track = track_features(frames, hom, {"ball": shrink_wrap(frames.get(0), outline)}, 0)["ball"]
     ours = np.linalg.norm(track.centroid(hom) - gt, axis=1)
