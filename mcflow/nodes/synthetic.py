@@ -13,7 +13,8 @@ from ..engine.node import node
 
 
 @lru_cache(maxsize=4)
-def _scene(params_key: str, params: tuple):
+def _scene(params: tuple):
+    """The scene for sorted (name, value) params, built once per process (its world texture is costly)."""
     from ..synth import make_scene
 
     kw = dict(params)
@@ -29,8 +30,7 @@ class SynthClip:
     code: str = ""  # hash of mcflow.synth: new scene code -> new frame hashes downstream
 
     def scene(self):
-        items = tuple(sorted(self.params.items()))
-        return _scene(hash_struct(items), items)
+        return _scene(tuple(sorted(self.params.items())))
 
     def __len__(self) -> int:
         return int(self.info["frames"])
