@@ -2,7 +2,7 @@
 # this parameter space"): the streaks start thin and white, grow wide and turn orange by
 # frame 45 (smoothstep), then snap back to thin at frame 70 (hold); whole-number params
 # such as the streak length (frames) step with `ease: hold`.
-# As in demo.yaml, the feature is tracked (the synthetic source brings its outline).
+# As in demo.yaml, the feature is tracked and its streaks follow the H-filtered smooth sections.
 mcflow: 1
 description: synthetic bounce with keyframed streak width, colour and length
 style:
@@ -15,6 +15,9 @@ nodes:
   source:    {op: synthetic, params: {scene: bounce, frames: 90, seed: 2}}
   camera:    {op: camera, inputs: {frames: source}}
   track:     {op: track, inputs: {frames: source, camera: camera}}
-  render:    {op: render, inputs: {frames: source, track: track}}
+  trails:    {op: trails, inputs: {track: track}}
+  sections:  {op: sections, inputs: {trails: trails}}
+  select:    {op: select, inputs: {sections: sections}}
+  render:    {op: render, inputs: {frames: source, select: select, track: track}}
   composite: {op: composite, inputs: {frames: source, layer: render}}
   write:     {op: write_video, inputs: {frames: composite}, params: {path: keyframes.mp4}}

@@ -59,7 +59,7 @@ def _parser() -> argparse.ArgumentParser:
         c = command(name, help=help, description=help)
         c.add_argument("graph", help="graph YAML file (or the name of a shipped graph, e.g. demo)")
         c.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
-                       help="override a param (NODE.PARAM=VALUE or style.SECTION.PARAM=VALUE; VALUE is YAML)")
+                       help="override a param (NODE.PARAM=VALUE, style.SECTION.PARAM=VALUE or style=PRESET; VALUE is YAML)")
         return c
 
     r = graph_cmd("run", "run a graph, reusing everything cached")
@@ -95,6 +95,10 @@ def _parser() -> argparse.ArgumentParser:
     y.add_argument("--lighting", type=float, default=0.0, help="lighting ramp amplitude (0.3 = 30 %%)")
     y.add_argument("--noise", type=float, default=0.0, help="sensor noise sigma, 8-bit levels")
     y.add_argument("--seed", type=int, default=0)
+    st = command("styles", help="list the style presets (and render a thumbnail of each)",
+                 description="List the style presets in styles/ with what each does. --thumbnails DIR renders "
+                             "each augmentation preset on the demo scene into DIR/NAME.png.")
+    st.add_argument("--thumbnails", metavar="DIR", help="write a PNG thumbnail per preset into DIR")
     d = command("demo", help="run the shipped demo graph (writes demo.mp4)",
                        description="Run the shipped demo graph on a synthetic bouncing ball; writes demo.mp4.")
     d.add_argument("-o", "--output", metavar="OUT", help="output video (default demo.mp4)")
@@ -197,6 +201,18 @@ def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
         return 0
     if cmd == "synth":
         return _synth(args)
+    if cmd == "styles":
+        from . import stylesheet
+        from .presets import preset_names
+
+        names = preset_names()
+        width = max(len(n) for n in names)
+        for n in names:
+            print(f"{n:<{width}}  {stylesheet.describe(n)}")
+        if args.thumbnails:
+            for path in stylesheet.thumbnails(args.thumbnails, store=_store(args), quiet=False):
+                print(f"wrote {path}")
+        return 0
     if cmd == "ops":
         from .engine.node import load_ops
         from .engine.types import type_name

@@ -115,12 +115,12 @@ def _suggest(name: str, options) -> str:
 
 # --------------------------------------------------------------------------- overrides
 def parse_set(item: str) -> tuple[list[str], Any]:
-    """``NODE.PARAM=VALUE`` or ``style.SECTION.PARAM=VALUE`` -> (dotted parts, YAML value)."""
+    """``NODE.PARAM=VALUE``, ``style.SECTION.PARAM=VALUE`` or ``style=PRESET`` -> (dotted parts, YAML value)."""
     if "=" not in item:
         raise SpecError(f"--set {item}: expected NAME.PARAM=VALUE", "--set")
     lhs, _, rhs = item.partition("=")
     parts = lhs.strip().split(".")
-    if any(not p for p in parts) or len(parts) < 2:
+    if any(not p for p in parts) or (len(parts) < 2 and parts != ["style"]):
         raise SpecError(f"--set {item}: expected NODE.PARAM=VALUE or style.SECTION.PARAM=VALUE", "--set")
     try:
         value = yaml.safe_load(rhs) if rhs.strip() else ""
@@ -307,6 +307,12 @@ def _style(raw: Any, sets: list, nodes: dict, ops: dict, file: str, lines: dict,
             schema.setdefault(section, {}).update(params)
     base_dir = (path or Path(file)).absolute().parent
     line = lines.get(("style",), 1)
+    presets = [(v, item) for parts, v, item in sets if not parts]
+    if presets:   # --set style=PRESET replaces the graph's style; later style.S.P=V edit it
+        raw, item = presets[-1]
+        if not isinstance(raw, str) or not raw:
+            raise SpecError(f"--set {item}: expected style=PRESET (a preset name or a style YAML file)", "--set")
+        sets = [s for s in sets if s[0]]
     try:
         if raw is None:
             style: dict = {}

@@ -9,8 +9,8 @@ streak:                       # streak lines along selected smooth sections (pap
   duration: 12                # frames; the paper's Delta: how far back in time the streak reaches
   color: [1.0, 1.0, 1.0]      # RGB, each 0..1
   opacity: 0.8                # 0..1; disc opacity at the head (0 hides streaks)
-  size_decay: 0.7             # fraction 0..1 the disc diameter shrinks by from head to tail
-  alpha_decay: 0.9            # fraction 0..1 the opacity fades by from head to tail
+  size_decay: 0.7             # fraction 0..1 the disc diameter shrinks by over `duration` frames of age
+  alpha_decay: 0.9            # fraction 0..1 the opacity fades by over `duration` frames of age
   spacing: 1.0                # px; distance between successive disc centres along the section
   secondary: 0                # count of sketchy secondary streaks drawn beside each streak
   jitter: 0.0                 # px; spatio-temporal offset amplitude of the secondary streaks
@@ -20,8 +20,9 @@ ghost:                        # ghosting lines: copies of the trailing edge alon
   interval: 6                 # frames between successive ghosting lines (1 = dense, motion blur)
   thickness: 1.5              # px; stroke width of a ghosting line
   opacity: 0.5                # 0..1; opacity of the newest ghosting line
-  decay: 0.8                  # fraction 0..1 the opacity fades by from newest to oldest line
+  decay: 0.8                  # fraction 0..1 a line's opacity fades by over streak.duration frames of age
   speed_threshold: 0.5        # fraction 0..1 of the edge's fastest speed; slower edge points are not ghosted
+  color: [1.0, 1.0, 1.0]      # RGB, each 0..1
 
 echo:                         # futurist echoes: faded copies of the whole feature (Fig. 4 E, G)
   enabled: false              # true/false; draw echoes at all
@@ -29,15 +30,17 @@ echo:                         # futurist echoes: faded copies of the whole featu
   interval: 4                 # frames between successive echoes
   opacity: 0.5                # 0..1; opacity of the nearest echo
   decay: 0.5                  # fraction 0..1 the opacity fades by from nearest to furthest echo
+  thickness: 2.0              # px; stroke width of an echo's outline
+  color: [1.0, 1.0, 1.0]      # RGB, each 0..1
 
 select:                       # weights of Eq. (3), choosing which smooth sections get streaks
   alpha: 1.0                  # weight of mean speed v(x), per px/frame
   beta: 0.05                  # weight of section length L(x), per px
   gamma: 0.2                  # penalty weight of mean distance D(x) from the convex hull, per px
-  delta: 0.01                 # penalty weight of overlap area omega with chosen streaks, per px^2
+  delta: 0.05                 # penalty weight of overlap area omega with chosen streaks, per px^2
   zeta: 10.0                  # weight of mean boundary curvature rho(x), per 1/px
   w: 8.0                      # px; width the streaks are drawn with when measuring overlap omega
-  lower_bound: 0.0            # stop adding streaks once the gain of Eq. (3) falls below this
+  lower_bound: 1.0            # stop adding streaks once the gain of Eq. (3) falls below this
 
 deform:                       # deformation cues (paper Sec. 4.2)
   mode: none                  # none | squash | drag | inertia

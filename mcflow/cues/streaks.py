@@ -1,86 +1,213 @@
-"""Streak-line geometry: where the discs of a streak go at frame ``t`` (paper Sec. 4.1)."""
+"""What the augmentation cues of frame ``t`` are made of (paper Sec. 4.1): disc sweeps for streak
+lines, polylines for ghosting lines and futurist echoes.
+
+The geometry lives in compensated coordinates (:mod:`mcflow.cues.model`); every function takes
+``to_image``, the 3x3 map from compensated pixels to frame t's pixels (the inverse of frame t's
+camera homography), and returns frame-t pixels ready for :class:`mcflow.render.lines.CueLayer`.
+Colours are straight RGBA in 0..1.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
+from ..vision.lcat import apply
+from .model import SmoothSection
 
-def resample_polyline(points: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
-    """Points every ``spacing`` px along a polyline, and their arc-length fraction.
+_GHOST_SPACING = 3.0   # px between ghosting-line vertices along the trailing edge
+
+
+def streak_window(section: SmoothSection, t: int, duration: float) -> tuple[float, float] | None:
+    """The frames a streak of ``section`` spans at frame ``t``: ``(max(g'(0), t - Delta), t)``.
+
+    The section's curve exists only over its duration ``[g'(0), g'(1)]`` (Sec. 4.1), so its streak
+    is drawn only then: None before the section starts, at its first frame, and after it ends
+    (a ball bouncing back up through its falling streak would otherwise fly into it).
+    """
+    if not section.t0 < t <= section.t1:
+        return None
+    return max(float(section.t0), t - float(duration)), float(t)
+
+
+def moving_along(section: SmoothSection, t: int, velocity: np.ndarray) -> bool:
+    """Whether the feature's motion into frame ``t`` (``velocity``, compensated px/frame) still
+    follows the section at its head: a section that ends one frame after a bounce would otherwise
+    draw its streak ahead of the feature for that frame."""
+    head = section.G(section.g(np.array([t - 1.0, float(t)])))
+    return float(np.dot(head[1] - head[0], velocity)) >= 0.0
+
+
+def streak_discs(section: SmoothSection, t: int, style: dict, to_image: np.ndarray, *,
+                 seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The discs of one section's streak (and its secondary streaks) at frame ``t``.
+
+    The disc is swept backward in time from ``G(g(t))`` to ``G(g(max(g'(0), t - Delta)))``
+    every ``spacing`` px; a disc laid down ``a`` frames ago (``a = t - g'(s)``) has diameter
+    ``width (1 - size_decay a / Delta)`` and opacity ``opacity (1 - alpha_decay a / Delta)``.
+    ``secondary`` fainter, thinner copies are offset by up to ``jitter`` px across the section
+    and up to ``jitter / 2`` frames in time, with a slow wobble (deterministic from ``seed``):
+    the sketchy or turbulent look.
 
     Parameters
     ----------
-    points : (N, 2) float array
-        Polyline vertices in pixels, head first.
-    spacing : float
-        Distance between samples in pixels (> 0).
+    section : the smooth section (compensated coordinates).
+    t : frame index.
+    style : the ``streak`` style section resolved at ``t``.
+    to_image : (3, 3) compensated -> frame-t pixels.
+    seed : varies the secondary streaks between sections.
 
     Returns
     -------
-    samples : (M, 2) float32
-        Samples from the head (first vertex) towards the tail; M >= 1 when N >= 1.
-    u : (M,) float32
-        Arc-length fraction of each sample in [0, 1] (0 = head).
+    centers (K, 2) float32 frame-t px, radii (K,) float32 px, colors (K, 4) float32 straight RGBA;
+    tail first, so the head is drawn on top.
     """
-    pts = np.asarray(points, np.float64)
-    if len(pts) == 0:
-        return np.zeros((0, 2), np.float32), np.zeros(0, np.float32)
-    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    total = s[-1]
-    if total <= 0:
-        return pts[:1].astype(np.float32), np.zeros(1, np.float32)
-    at = np.arange(0.0, total + 1e-9, max(spacing, 1e-3))
-    x = np.interp(at, s, pts[:, 0])
-    y = np.interp(at, s, pts[:, 1])
-    return np.stack([x, y], 1).astype(np.float32), (at / total).astype(np.float32)
+    duration = max(float(style["duration"]), 1.0)
+    parts = [_sweep(section, t, duration, style, to_image, 0.0, 0.0, 1.0, 0.0, 0.0)]
+    n_sec = int(style.get("secondary", 0))
+    if n_sec > 0:
+        rng = np.random.default_rng([int(seed) & 0x7FFFFFFF, 17])  # the same offsets every frame
+        jitter = float(style.get("jitter", 0.0))
+        for _ in range(n_sec):
+            off, dt = rng.uniform(-1.0, 1.0, 2)
+            freq, phase = rng.uniform(0.5, 2.0), rng.uniform(0.0, 2 * np.pi)
+            parts.insert(0, _sweep(section, t + 0.5 * jitter * dt, duration, style, to_image,
+                                   jitter * off, 0.5 * jitter, 0.6, freq, phase))
+    c = np.concatenate([p[0] for p in parts]) if parts else np.zeros((0, 2), np.float32)
+    r = np.concatenate([p[1] for p in parts]) if parts else np.zeros(0, np.float32)
+    a = np.concatenate([p[2] for p in parts]) if parts else np.zeros((0, 4), np.float32)
+    return c, r, a
 
 
-def streak_discs(path: np.ndarray, t: int, radius: float, style: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Discs of the streaks trailing a feature at frame ``t``.
-
-    Three streaks are attached to the trailing edge (behind the centroid, at
-    -0.6, 0 and +0.6 radii across the motion), swept back along the path
-    from ``t`` to ``max(0, t - duration)``; discs shrink by ``size_decay`` and
-    fade by ``alpha_decay`` from head to tail.
-
-    Parameters
-    ----------
-    path : (T, 2) float array
-        Feature centroid per frame, image pixels.
-    t : int
-        Frame index.
-    radius : float
-        Feature radius in pixels (where its trailing edge is).
-    style : dict
-        The ``streak`` style section resolved at ``t``.
-
-    Returns
-    -------
-    centers (K, 2) float32, radii (K,) float32, colors (K, 4) float32 straight RGBA.
-    """
+def _sweep(section, t, duration, style, to_image, offset, wobble, weight, freq, phase):
     empty = (np.zeros((0, 2), np.float32), np.zeros(0, np.float32), np.zeros((0, 4), np.float32))
-    path = np.asarray(path, np.float64)
-    t = min(int(t), len(path) - 1)
-    start = max(0, t - int(style["duration"]))
-    if t - start < 1 or style["opacity"] <= 0 or style["width"] <= 0:
+    win = streak_window(section, t, duration)
+    if win is None or style["opacity"] <= 0 or style["width"] <= 0:
         return empty
-    window = path[start: t + 1][::-1]  # head (now) first
-    vel = window[0] - window[1]
-    speed = float(np.linalg.norm(vel))
-    if speed < 1e-6:
+    s_lo, s_hi = (float(v) for v in section.g(np.array(win)))
+    span = (s_hi - s_lo) * section.length
+    if span <= 1e-6:
         return empty
-    d = vel / speed
-    normal = np.array([-d[1], d[0]])
-    centers, radii, colors = [], [], []
-    rgb = list(style["color"])[:3]
-    for off in (-0.6, 0.0, 0.6):
-        pts, u = resample_polyline(window - d * radius * 0.8 + normal * off * radius, float(style["spacing"]))
-        rad = 0.5 * style["width"] * (1.0 - style["size_decay"] * u)
-        alpha = style["opacity"] * (1.0 - style["alpha_decay"] * u)
-        centers.append(pts)
-        radii.append(rad.astype(np.float32))
-        colors.append(np.column_stack([np.tile(rgb, (len(u), 1)), alpha]).astype(np.float32))
-    # tail first, so the head is drawn on top
-    return (np.concatenate(centers)[::-1].copy(), np.concatenate(radii)[::-1].copy(),
-            np.concatenate(colors)[::-1].copy())
+    n = max(2, int(np.ceil(span / max(float(style["spacing"]), 0.25))) + 1)
+    s = np.linspace(s_lo, s_hi, n)            # tail -> head
+    pts = section.G(s)
+    if offset or wobble:
+        tang = np.gradient(pts, axis=0)
+        norm = np.linalg.norm(tang, axis=1, keepdims=True)
+        tang = np.divide(tang, norm, out=np.zeros_like(tang), where=norm > 1e-9)
+        across = offset + wobble * np.sin(2 * np.pi * freq * s + phase)
+        pts = pts + np.stack([-tang[:, 1], tang[:, 0]], 1) * across[:, None]
+    age = np.clip((t - section.g_inv(s)) / duration, 0.0, 1.0)
+    radii = 0.5 * weight * float(style["width"]) * (1.0 - float(style["size_decay"]) * age)
+    alpha = weight * float(style["opacity"]) * (1.0 - float(style["alpha_decay"]) * age)
+    rgb = np.broadcast_to(np.asarray(style["color"], np.float32)[:3], (n, 3))
+    return (apply(to_image, pts).astype(np.float32), radii.astype(np.float32),
+            np.column_stack([rgb, alpha]).astype(np.float32))
+
+
+@dataclass
+class Polylines:
+    """Packed polylines for :meth:`mcflow.render.lines.CueLayer.lines` (frame-t pixels)."""
+
+    points: list = field(default_factory=list)
+    colors: list = field(default_factory=list)
+    widths: list = field(default_factory=list)
+    closed: list = field(default_factory=list)
+
+    def add(self, pts: np.ndarray, rgba: np.ndarray, width: float, closed: bool = False) -> None:
+        if len(pts):
+            self.points.append(np.asarray(pts, np.float32))
+            self.colors.append(np.asarray(rgba, np.float32))
+            self.widths.append(np.full(len(pts), width, np.float32))
+            self.closed.append(bool(closed))
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(points (N, 2), colors (N, 4), widths (N,), offsets (P + 1,), closed (P,))``."""
+        if not self.points:
+            return (np.zeros((0, 2), np.float32), np.zeros((0, 4), np.float32), np.zeros(0, np.float32),
+                    np.zeros(1, np.int64), np.zeros(0, bool))
+        offsets = np.concatenate([[0], np.cumsum([len(p) for p in self.points])]).astype(np.int64)
+        return (np.concatenate(self.points), np.concatenate(self.colors), np.concatenate(self.widths),
+                offsets, np.asarray(self.closed, bool))
+
+
+def edge_runs(mask: np.ndarray) -> list[np.ndarray]:
+    """Index runs of True in a cyclic boolean array (a closed boundary's samples), in order.
+
+    A mask that is all True is one run starting at 0 (the caller closes it)."""
+    mask = np.asarray(mask, bool)
+    n = len(mask)
+    if n == 0 or not mask.any():
+        return []
+    if mask.all():
+        return [np.arange(n)]
+    start = int(np.flatnonzero(~mask)[0])   # rotate so the cycle starts outside every run
+    order = (np.arange(n) + start) % n
+    m = mask[order]
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], m.astype(np.int8), [0]])))
+    return [order[a:b] for a, b in zip(edges[::2], edges[1::2])]
+
+
+def ghost_lines(edges, t: int, style: dict, to_image: np.ndarray, out: Polylines) -> None:
+    """Ghosting lines: the trailing edge at earlier frames along the streak.
+
+    Parameters
+    ----------
+    edges : iterable of ``(tau, EdgeSample)``
+        The feature's boundary (:func:`mcflow.cues.trails.feature_edge`) at each frame ``tau < t``
+        to ghost, compensated coordinates.
+    t : the frame drawn.
+    style : ``{"ghost": ..., "streak": ...}`` resolved at ``t``; a line ``a = t - tau`` frames old
+        has opacity ``ghost.opacity (1 - ghost.decay a / streak.duration)`` times, per vertex, the
+        edge point's speed relative to the fastest point of that edge, eased from 0 at
+        ``speed_threshold`` to 1 at the fastest, so only fast-moving parts are ghosted.
+    to_image : (3, 3) compensated -> frame-t pixels.
+    out : the polylines to add to.
+    """
+    g = style["ghost"]
+    duration = max(float(style["streak"]["duration"]), 1.0)
+    thr = float(g["speed_threshold"])
+    rgb = np.asarray(g.get("color", (1.0, 1.0, 1.0)), np.float32)[:3]
+    for tau, edge in edges:
+        base = float(g["opacity"]) * (1.0 - float(g["decay"]) * min((t - tau) / duration, 1.0))
+        speed = np.linalg.norm(edge.motion, axis=1)
+        top = float(speed.max()) if len(speed) else 0.0
+        if base <= 0 or top <= 1e-9:
+            continue
+        rel = np.clip((speed / top - thr) / max(1.0 - thr, 1e-6), 0.0, 1.0)
+        alpha = base * rel
+        mask = edge.trailing & (alpha > 1e-3)
+        pts = apply(to_image, edge.points)
+        for run in edge_runs(mask):
+            closed = len(run) == len(mask)
+            cols = np.column_stack([np.broadcast_to(rgb, (len(run), 3)), alpha[run]])
+            out.add(pts[run], cols, float(g["thickness"]), closed)
+
+
+def echo_lines(contours, t: int, style: dict, to_image: np.ndarray, out: Polylines) -> None:
+    """Futurist echoes: the whole feature's outline ghosted at earlier frames (Fig. 4 E, G).
+
+    ``contours`` yields ``(k, contour)`` for k = 1..count, the feature's compensated contour
+    ``k * echo.interval`` frames ago; echo k has opacity ``opacity (1 - decay (k - 1) / (count - 1))``.
+    """
+    e = style["echo"]
+    count = max(int(e["count"]), 1)
+    rgb = np.asarray(e.get("color", (1.0, 1.0, 1.0)), np.float32)[:3]
+    for k, contour in contours:
+        alpha = float(e["opacity"]) * (1.0 - float(e["decay"]) * (k - 1) / max(count - 1, 1))
+        if alpha <= 0 or len(contour) < 2:
+            continue
+        pts = apply(to_image, np.asarray(contour, np.float64))
+        cols = np.column_stack([np.broadcast_to(rgb, (len(pts), 3)), np.full(len(pts), alpha)])
+        out.add(pts, cols, float(e.get("thickness", 2.0)), closed=True)
+
+
+def ghost_times(t: int, start: float, interval: int) -> list[int]:
+    """Frames ``t - k interval`` (k >= 1) not before ``start``: where ghosting lines are drawn."""
+    interval = max(int(interval), 1)
+    kmax = int(np.floor((t - start) / interval + 1e-9))
+    return [t - k * interval for k in range(1, kmax + 1)]

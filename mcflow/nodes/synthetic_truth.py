@@ -8,7 +8,7 @@ from .synthetic import SynthClip
 
 @node()
 def synthetic_truth(source) -> dict:
-    """Ground-truth centroid path per feature of a ``synthetic`` source (stands in for ``track``)."""
+    """Ground-truth centroid path, visibility and radius per feature of a ``synthetic`` source (to export and compare)."""
     import numpy as np
 
     if not isinstance(source, SynthClip):

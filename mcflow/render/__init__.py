@@ -2,14 +2,17 @@
 
 Only this package imports moderngl. `context.get_context` makes the process's one
 GL context (EGL, or OSMesa where EGL is missing; ``MCFLOW_GL_BACKEND`` forces one).
+`CueLayer` draws streak discs and ghost lines into one layer.
 """
 
 from .composite import over, over_layers, premultiply
 from .context import GLError, GLUnavailable, backend, get_context
 from .discs import DiscRenderer, render_discs
+from .lines import CueLayer, render_lines
 from .programs import ShaderError, load_program, program_files
 
 __all__ = [
+    "CueLayer",
     "DiscRenderer",
     "GLError",
     "GLUnavailable",
@@ -22,4 +25,5 @@ __all__ = [
     "premultiply",
     "program_files",
     "render_discs",
+    "render_lines",
 ]

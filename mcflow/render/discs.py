@@ -14,6 +14,8 @@ top-left, pixel (column j, row i) centred at (j, i).
 
 from __future__ import annotations
 
+from typing import Self
+
 import moderngl
 import numpy as np
 
@@ -42,11 +44,144 @@ def _as_inputs(centers, radii, colors) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return centers, radii, colors
 
 
+class _Target:
+    """A premultiplied RGBA framebuffer (optionally multisampled) that instanced batches draw into."""
+
+    def __init__(self, ctx: moderngl.Context, width: int, height: int, samples: int, owner: str):
+        width, height, samples = int(width), int(height), int(samples)
+        if width <= 0 or height <= 0:
+            raise ValueError(f"layer size must be positive, got {width}x{height}")
+        if samples < 0 or samples > ctx.max_samples:
+            raise ValueError(f"samples must be in 0..{ctx.max_samples} on this context, got {samples}")
+        self.ctx, self.width, self.height, self.samples = ctx, width, height, samples
+        self.shape = (height, width, 4)
+        self._objects: list = []
+        color = self._keep(ctx.renderbuffer((width, height), 4, samples=samples))
+        self.fbo = self._keep(ctx.framebuffer(color_attachments=[color]))
+        if samples:
+            resolved = self._keep(ctx.renderbuffer((width, height), 4))
+            self._read_fbo = self._keep(ctx.framebuffer(color_attachments=[resolved]))
+        else:
+            self._read_fbo = self.fbo
+        # A new renderbuffer's contents are undefined: start transparent.
+        self.clear()
+        check_gl_error(f"creating the {owner}'s framebuffer", ctx)
+
+    def _keep(self, obj):
+        self._objects.append(obj)
+        return obj
+
+    def use(self, blend: str = "over") -> None:
+        """Bind the framebuffer and set the state every batch draws with: premultiplied "over", or
+        ``"max"`` (per channel maximum: a translucent brush swept over a path leaves its own opacity,
+        however often it passes, instead of compounding)."""
+        ctx = self.ctx
+        self.fbo.use()
+        ctx.viewport = (0, 0, self.width, self.height)
+        ctx.enable_only(moderngl.BLEND)
+        # Premultiplied "over". moderngl.PREMULTIPLIED_ALPHA is (SRC_ALPHA, ONE): not this.
+        ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+        ctx.blend_equation = moderngl.MAX if blend == "max" else moderngl.FUNC_ADD
+
+    def clear(self) -> None:
+        self.fbo.use()
+        self.fbo.clear(0.0, 0.0, 0.0, 0.0)
+
+    def check_out(self, out: np.ndarray | None) -> np.ndarray:
+        if out is None:
+            return np.empty(self.shape, dtype=np.uint8)
+        if out.shape != self.shape or out.dtype != np.uint8 or not out.flags.c_contiguous:
+            raise ValueError(
+                f"out must be a C-contiguous uint8 array of shape {self.shape}, got {out.dtype} {out.shape}"
+            )
+        return out
+
+    def read(self, out: np.ndarray) -> np.ndarray:
+        if self.samples:
+            self.ctx.copy_framebuffer(self._read_fbo, self.fbo)
+        self._read_fbo.read_into(out, components=4, dtype="f1", alignment=1)
+        return out
+
+    def release(self) -> None:
+        unbind_framebuffer(self.ctx)
+        for obj in reversed(self._objects):
+            obj.release()
+        self._objects.clear()
+
+
+class _InstanceStream:
+    """One instanced quad per row of a float32 staging array; the buffer grows by powers of two.
+
+    ``layout`` is a moderngl buffer format with per-instance ``/i`` and ``names`` its attributes.
+    """
+
+    def __init__(self, ctx: moderngl.Context, program: moderngl.Program, floats: int, layout: str, names):
+        self.ctx, self.program, self.floats = ctx, program, floats
+        self._layout, self._names = layout, tuple(names)
+        self._vbo: moderngl.Buffer | None = None
+        self._vao: moderngl.VertexArray | None = None
+        self._capacity = 0
+        self._staging = np.empty((0, floats), dtype=np.float32)
+
+    def staging(self, n: int) -> np.ndarray:
+        """Return an (n, floats) float32 view to fill, growing the GL buffer if needed."""
+        if n > self._capacity:
+            capacity = max(_MIN_CAPACITY, 1 << (n - 1).bit_length())
+            self._free()
+            self._vbo = self.ctx.buffer(reserve=capacity * self.floats * 4, dynamic=True)
+            self._vao = self.ctx.vertex_array(self.program, [(self._vbo, self._layout, *self._names)])
+            self._staging = np.empty((capacity, self.floats), dtype=np.float32)
+            self._capacity = capacity
+        return self._staging[:n]
+
+    def draw(self, n: int, resolution: tuple[int, int]) -> None:
+        """Upload the first ``n`` staged rows and draw them into the bound target, in row order."""
+        if n == 0:
+            return
+        self._vbo.write(self._staging[:n])
+        self.program["u_resolution"].value = (float(resolution[0]), float(resolution[1]))
+        self._vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=n)
+
+    def _free(self) -> None:
+        for obj in (self._vao, self._vbo):
+            if obj is not None:
+                obj.release()
+        self._vao = self._vbo = None
+        self._capacity = 0
+
+    release = _free
+
+
+class _DiscBatch:
+    """The disc program and its instance stream; draws validated discs into the bound target."""
+
+    def __init__(self, ctx: moderngl.Context):
+        program = load_program("disc", ctx=ctx)
+        self.stream = _InstanceStream(ctx, program, _FLOATS_PER_DISC, "2f 1f 4f/i", ("in_center", "in_radius", "in_color"))
+
+    def draw(self, target: _Target, centers: np.ndarray, radii: np.ndarray, colors: np.ndarray,
+             blend: str = "over") -> None:
+        n = centers.shape[0]
+        if n == 0:
+            return
+        staging = self.stream.staging(n)
+        staging[:, 0:2] = centers
+        staging[:, 2] = radii
+        staging[:, 3:7] = colors
+        target.use(blend)
+        self.stream.draw(n, (target.width, target.height))
+
+    def release(self) -> None:
+        self.stream.release()
+
+
 class DiscRenderer:
     """Draws batches of anti-aliased translucent discs into a premultiplied RGBA layer.
 
     GL objects (framebuffer, instance buffer) live as long as the renderer and
     are reused between calls; call `release` or use it as a context manager.
+    To draw discs and ghost lines into one layer use `mcflow.render.lines.CueLayer`
+    (the same disc code).
 
     Parameters
     ----------
@@ -61,47 +196,11 @@ class DiscRenderer:
     """
 
     def __init__(self, width: int, height: int, samples: int = 0, *, ctx: moderngl.Context | None = None):
-        width, height, samples = int(width), int(height), int(samples)
-        if width <= 0 or height <= 0:
-            raise ValueError(f"layer size must be positive, got {width}x{height}")
         self.ctx = ctx if ctx is not None else get_context()
-        if samples < 0 or samples > self.ctx.max_samples:
-            raise ValueError(f"samples must be in 0..{self.ctx.max_samples} on this context, got {samples}")
-        self.width, self.height, self.samples = width, height, samples
-        self._program = load_program("disc", ctx=self.ctx)
-        self._objects: list = []
-        self._color = self._keep(self.ctx.renderbuffer((width, height), 4, samples=samples))
-        self._fbo = self._keep(self.ctx.framebuffer(color_attachments=[self._color]))
-        if samples:
-            self._resolved_rb = self._keep(self.ctx.renderbuffer((width, height), 4))
-            self._read_fbo = self._keep(self.ctx.framebuffer(color_attachments=[self._resolved_rb]))
-        else:
-            self._read_fbo = self._fbo
-        self._vbo: moderngl.Buffer | None = None
-        self._vao: moderngl.VertexArray | None = None
-        self._capacity = 0
-        self._staging = np.empty((0, _FLOATS_PER_DISC), dtype=np.float32)
+        self._target = _Target(self.ctx, width, height, samples, "disc renderer")
+        self.width, self.height, self.samples = self._target.width, self._target.height, self._target.samples
+        self._discs = _DiscBatch(self.ctx)
         self._released = False
-        check_gl_error("creating the disc renderer's framebuffer", self.ctx)
-
-    def _keep(self, obj):
-        self._objects.append(obj)
-        return obj
-
-    def _ensure_capacity(self, n: int) -> None:
-        if n <= self._capacity:
-            return
-        capacity = max(_MIN_CAPACITY, 1 << (n - 1).bit_length())
-        if self._vao is not None:
-            self._vao.release()
-        if self._vbo is not None:
-            self._vbo.release()
-        self._vbo = self.ctx.buffer(reserve=capacity * _FLOATS_PER_DISC * 4, dynamic=True)
-        self._vao = self.ctx.vertex_array(
-            self._program, [(self._vbo, "2f 1f 4f/i", "in_center", "in_radius", "in_color")]
-        )
-        self._staging = np.empty((capacity, _FLOATS_PER_DISC), dtype=np.float32)
-        self._capacity = capacity
 
     def render(
         self,
@@ -137,49 +236,23 @@ class DiscRenderer:
         if self._released:
             raise RuntimeError("DiscRenderer used after release()")
         centers, radii, colors = _as_inputs(centers, radii, colors)
-        shape = (self.height, self.width, 4)
-        if out is None:
-            out = np.empty(shape, dtype=np.uint8)
-        elif out.shape != shape or out.dtype != np.uint8 or not out.flags.c_contiguous:
-            raise ValueError(f"out must be a C-contiguous uint8 array of shape {shape}, got {out.dtype} {out.shape}")
-        ctx = self.ctx
-        self._fbo.use()
-        ctx.viewport = (0, 0, self.width, self.height)
+        out = self._target.check_out(out)
         if clear:
-            self._fbo.clear(0.0, 0.0, 0.0, 0.0)
-        n = centers.shape[0]
-        if n:
-            self._ensure_capacity(n)
-            staging = self._staging[:n]
-            staging[:, 0:2] = centers
-            staging[:, 2] = radii
-            staging[:, 3:7] = colors
-            self._vbo.write(staging)
-            self._program["u_resolution"].value = (float(self.width), float(self.height))
-            ctx.enable_only(moderngl.BLEND)
-            # Premultiplied "over". moderngl.PREMULTIPLIED_ALPHA is (SRC_ALPHA, ONE): not this.
-            ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
-            ctx.blend_equation = moderngl.FUNC_ADD
-            self._vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=n)
-        if self.samples:
-            ctx.copy_framebuffer(self._read_fbo, self._fbo)
-        self._read_fbo.read_into(out, components=4, dtype="f1", alignment=1)
-        check_gl_error(f"drawing {n} discs", ctx)
+            self._target.clear()
+        self._discs.draw(self._target, centers, radii, colors)
+        self._target.read(out)
+        check_gl_error(f"drawing {centers.shape[0]} discs", self.ctx)
         return out
 
     def release(self) -> None:
         """Free the GL objects; the renderer cannot be used afterwards. Safe to call twice."""
         if self._released:
             return
-        unbind_framebuffer(self.ctx)
-        for obj in (self._vao, self._vbo, *reversed(self._objects)):
-            if obj is not None:
-                obj.release()
-        self._vao = self._vbo = None
-        self._objects.clear()
+        self._discs.release()
+        self._target.release()
         self._released = True
 
-    def __enter__(self) -> DiscRenderer:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc: object) -> None:

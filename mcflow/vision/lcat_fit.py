@@ -122,8 +122,13 @@ def sample(img: np.ndarray, pts: np.ndarray, origin=(0, 0), grad: bool = False):
     y0 = np.clip(np.floor(y), 0, max(h - 2, 0)).astype(np.intp)
     fx = np.clip(x - x0, 0.0, 1.0)[:, None].astype(np.float32)
     fy = np.clip(y - y0, 0.0, 1.0)[:, None].astype(np.float32)
-    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
-    i00, i01, i10, i11 = img[y0, x0], img[y0, x1], img[y1, x0], img[y1, x1]
+    # Gathers from the flattened image (np.take) cost a third of 2-D fancy indexing.
+    flat = img.reshape(h * w, -1)
+    i00 = y0 * w + x0
+    i01 = i00 + (x0 + 1 < w)
+    i10 = i00 + w * (y0 + 1 < h)
+    i11 = i10 + (x0 + 1 < w)
+    i00, i01, i10, i11 = (np.take(flat, i, axis=0) for i in (i00, i01, i10, i11))
     top = i00 + fx * (i01 - i00)
     bot = i10 + fx * (i11 - i10)
     vals = top + fy * (bot - top)
@@ -224,13 +229,13 @@ class FeatureModel:
             p, dpdq = _homography_jacobian(hinv, comp)
             vals, valid, gx, gy = sample(img, p, origin, grad=True)
             res = (vals - self.values) * valid[:, None] / SIGMA_I                 # (N, 2)
-            gimg = np.stack([gx, gy], axis=2) / SIGMA_I                           # (N, C, 2)
-            gq = np.einsum("ncj,nji->nci", gimg, dpdq)                            # d I / d comp
-            dcomp = np.zeros((len(comp), 2, 4))
-            dcomp[:, :, 0] = rel
-            dcomp[:, 0, 1], dcomp[:, 1, 1] = -rel[:, 1], rel[:, 0]
-            dcomp[:, 0, 2] = dcomp[:, 1, 3] = 1.0
-            jac = np.einsum("nci,nik->nck", gq, dcomp).reshape(-1, 4)
+            # d I / d comp (N, C) per compensated axis: the image gradient through the homography
+            gx, gy = gx / SIGMA_I, gy / SIGMA_I
+            g0 = gx * dpdq[:, None, 0, 0] + gy * dpdq[:, None, 1, 0]
+            g1 = gx * dpdq[:, None, 0, 1] + gy * dpdq[:, None, 1, 1]
+            # d comp / d q is [rel, rot90(rel), e_x, e_y] (scale, angle, u, v): written out, not einsum
+            rx, ry = rel[:, None, 0], rel[:, None, 1]
+            jac = np.stack([g0 * rx + g1 * ry, g1 * rx - g0 * ry, g0, g1], axis=2).reshape(-1, 4)
             r = [res.ravel()]
             js = [jac]
             if has_corr:

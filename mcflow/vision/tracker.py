@@ -181,15 +181,17 @@ def _lk_feature(gray_prev, gray_cur, p0, inits, win):
 
 
 def _score_crop(f, rgb, box, cands, hinv_cur):
-    """The crop ``box`` of frame ``rgb``, the feature's appearance and colour posterior over it, its
-    origin, and the costs and energies of each candidate pose there."""
+    """The unblurred appearance of the crop ``box`` of frame ``rgb``, its blurred (fine) version, the
+    feature's colour posterior over it, its origin, and the costs and energies of each candidate pose
+    there."""
     x0, y0, x1, y1 = box
     sub = rgb[y0:y1, x0:x1]
-    fine = appearance_image(sub, 1.0)
+    raw = appearance_image(sub, 0.0)   # blurred twice below (fine, and coarse when needed)
+    fine = cv2.GaussianBlur(raw, (0, 0), 1.0)
     post = f.color.posterior(sub)
     org = (x0, y0)
     scored = [_cost(f, q, fine, post, org, hinv_cur) for q in cands]
-    return sub, fine, post, org, [c for c, _ in scored], [e for _, e in scored]
+    return raw, fine, post, org, [c for c, _ in scored], [e for _, e in scored]
 
 
 def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
@@ -243,14 +245,14 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
             f.kf.x[:, 1] *= 0.85
             f.q_prev = q
             continue
-        sub, fine, post, org, cs, es = _score_crop(f, rgb, (x0, y0, x1, y1), cands, hinv_cur)
+        raw, fine, post, org, cs, es = _score_crop(f, rgb, (x0, y0, x1, y1), cands, hinv_cur)
         best = int(np.argmin(cs))
         if np.exp(-f.lam * es[best]) < _CONFIDENT:   # no candidate matches well: search for it
             q_s = template_search(f.template, f.center, qp, rgb, h_cur, radius)
             if q_s is not None:
                 pts = apply(hinv_cur, _map(q_s, f.center, f.color.pts))
                 x0, y0, x1, y1 = _crop(rgb, np.vstack([pts, _crop_corners(x0, y0, x1, y1)]), pad)
-                sub, fine, post, org, cs, es = _score_crop(f, rgb, (x0, y0, x1, y1), cands, hinv_cur)
+                raw, fine, post, org, cs, es = _score_crop(f, rgb, (x0, y0, x1, y1), cands, hinv_cur)
                 best = int(np.argmin(cs))
                 c_s, e_s = _cost(f, q_s, fine, post, org, hinv_cur)
                 # Only a clear re-acquisition may override the prediction and correspondences.
@@ -262,7 +264,7 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
                     best = len(cands) - 1
         start, corr = cands[best], corrs[best]
         if len(cands) == 1:   # no correspondences: converge on a blurred image first
-            coarse = appearance_image(sub, _coarse_sigma(f.size))
+            coarse = cv2.GaussianBlur(raw, (0, 0), _coarse_sigma(f.size))
             start = f.coarse.model.refine(start, coarse, org, hinv_cur)
         # A partly hidden feature keeps the predicted scale and rotation (see FeatureModel.refine).
         free = (True,) * 4
@@ -292,7 +294,7 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
             f.q_good = q
         if lik > LEARN_MIN:
             f.fine.learn(q, fine, org, hinv_cur, lik)
-            f.coarse.learn(q, appearance_image(sub, _coarse_sigma(f.size)), org, hinv_cur, lik)
+            f.coarse.learn(q, cv2.GaussianBlur(raw, (0, 0), _coarse_sigma(f.size)), org, hinv_cur, lik)
             if lik >= _CONFIDENT:
                 f.template = template_now(f.template_f, f.center, q, fine, org, h_cur) or f.template
         out.append((q, e, lik))

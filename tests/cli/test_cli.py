@@ -58,8 +58,8 @@ def test_run_cached_rerun_and_opacity_edit(workdir, capsys):
 @pytest.mark.slow
 def test_style_keyframe_explain_names_the_frame_range(workdir, capsys):
     assert main(["run", str(DEMO), *SMALL, "--report", "r1.json"]) == 0
-    kf = "style.streak.width=[{frame: 0, value: 6}, {frame: 9, value: 6}, {frame: 10, value: 12, ease: hold}," \
-         " {frame: 14, value: 12}, {frame: 15, value: 6, ease: hold}]"
+    kf = "style.streak.width=[{frame: 0, value: 4}, {frame: 9, value: 4}, {frame: 10, value: 12, ease: hold}," \
+         " {frame: 14, value: 12}, {frame: 15, value: 4, ease: hold}]"
     capsys.readouterr()
     assert main(["explain", str(DEMO), *SMALL, "--set", kf]) == 0
     out = capsys.readouterr().out
@@ -84,7 +84,7 @@ def test_output_option_export_graph_and_cache(workdir, capsys):
     assert main(["graph", str(DEMO), "-o", "g.svg"]) == 0
     assert main(["graph", str(DEMO), "-o", "g.png"]) == 0
     out = capsys.readouterr().out
-    assert "render (render) <- frames=source, track=track" in out
+    assert "render (render) <- frames=source, select=select, track=track" in out
     assert "track (track) <- frames=source, camera=camera" in out
     assert (workdir / "g.svg").read_text().startswith("<svg") and (workdir / "g.png").stat().st_size > 500
     assert main(["cache"]) == 0

@@ -9,7 +9,7 @@ from mcflow.resources import data_dir
 from mcflow.presets import load_style, preset_names
 from mcflow.style import StyleError, is_time_varying, resolve, validate
 
-REQUIRED = {"default", "streaks", "ghosts", "blur", "echoes", "squash", "drag"}
+REQUIRED = {"default", "streaks", "ghosts", "blur", "echoes", "squash", "drag", "sketchy", "decays"}
 SECTIONS = {"streak", "ghost", "echo", "select", "deform"}
 
 
@@ -34,8 +34,8 @@ def test_default_covers_the_paper_vocabulary(schema):
     assert set(schema["streak"]) == {"width", "duration", "color", "opacity", "size_decay",
                                      "alpha_decay", "spacing", "secondary", "jitter"}
     assert set(schema["ghost"]) == {"enabled", "interval", "thickness", "opacity", "decay",
-                                    "speed_threshold"}
-    assert set(schema["echo"]) == {"enabled", "count", "interval", "opacity", "decay"}
+                                    "speed_threshold", "color"}
+    assert set(schema["echo"]) == {"enabled", "count", "interval", "opacity", "decay", "thickness", "color"}
     assert set(schema["select"]) == {"alpha", "beta", "gamma", "delta", "zeta", "w",
                                      "lower_bound"}
     assert set(schema["deform"]) == {"squash", "v_min", "v_max", "extent", "drag_mass",
@@ -167,3 +167,18 @@ def test_style_error_pickles_with_its_location(tmp_path):
         load_style(str(path))
     again = pickle.loads(pickle.dumps(info.value))
     assert str(again) == str(info.value) and again.path == "streak.width" and again.line == 2
+
+
+def test_set_style_preset_replaces_the_graph_style_then_edits_apply(tmp_path):
+    from mcflow.spec import SpecError, load_graph
+
+    g = write(tmp_path, "g.yaml", "mcflow: 1\nstyle: streaks\nnodes:\n  s: {op: solid, params: {frames: 2}}\n")
+    assert load_graph(g).style["ghost"]["enabled"] is False
+    blur = load_graph(g, ["style=blur"]).style
+    assert blur["ghost"]["interval"] == 1 and blur["streak"]["opacity"] == 0.0
+    edited = load_graph(g, ["style.ghost.interval=2", "style=blur"]).style
+    assert edited["ghost"]["interval"] == 2, "edits apply on top of the chosen preset, in any order"
+    with pytest.raises(SpecError, match="style=PRESET"):
+        load_graph(g, ["style=[1, 2]"])
+    with pytest.raises(SpecError, match="no-such-style"):
+        load_graph(g, ["style=no-such-style"])

@@ -1,0 +1,111 @@
+"""Every augmentation cue of one frame, grouped per feature in depth order (paper Sec. 4.1, 4.4)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..vision.lcat import apply
+from .model import Selection
+from .streaks import (
+    Polylines,
+    echo_lines,
+    ghost_lines,
+    ghost_times,
+    moving_along,
+    streak_discs,
+    streak_window,
+)
+from .trails import feature_edge
+
+
+@dataclass
+class FeatureCues:
+    """One feature's cues at frame t, in frame-t pixels.
+
+    ``discs`` is ``(centers (K, 2), radii (K,), colors (K, 4))``, ``lines`` the ghosting lines and
+    echoes (drawn first, under the streaks); ``holes`` are the image contours at t of the features
+    that stand in front of these cues (the feature itself and every feature at least as near).
+    """
+
+    feature: str
+    depth: int
+    discs: tuple[np.ndarray, np.ndarray, np.ndarray]
+    lines: Polylines = field(default_factory=Polylines)
+    holes: list[np.ndarray] = field(default_factory=list)
+
+    @property
+    def empty(self) -> bool:
+        return len(self.discs[0]) == 0 and len(self.lines) == 0
+
+
+def _behind(points: np.ndarray, centre: np.ndarray, last_two: np.ndarray) -> np.ndarray:
+    """(N,) bool: points not ahead of ``centre`` along the motion ``last_two[1] - last_two[0]``."""
+    v = last_two[1] - last_two[0]
+    speed = float(np.linalg.norm(v))
+    if speed < 0.5:
+        return np.ones(len(points), bool)
+    return (points - centre) @ (v / speed) <= 0.5
+
+
+def frame_cues(select: Selection, tracks, t: int, style: dict, opacity: float = 1.0) -> list[FeatureCues]:
+    """The cues of frame ``t``, one group per feature with any, furthest feature first.
+
+    Parameters
+    ----------
+    select : the chosen sections (:func:`mcflow.cues.hfilter.select_sections`).
+    tracks : :class:`mcflow.vision.tracks.TrackSet` (LCATs, camera, depth codes).
+    t : frame index.
+    style : ``{"streak", "ghost", "echo"}`` sections resolved at ``t``.
+    opacity : multiplies every cue's opacity (0..1).
+    """
+    t_img = min(int(t), tracks.frames - 1)
+    to_image = np.linalg.inv(np.asarray(tracks.homographies[t_img], np.float64))
+    st, gh, ec = style["streak"], style["ghost"], style["echo"]
+    discs: dict[str, list] = {}
+    start: dict[str, float] = {}
+    velocity = {name: ft.centroid_at(min(t, len(ft) - 1)) - ft.centroid_at(min(max(t - 1, 0), len(ft) - 1))
+                for name, ft in tracks.features.items()}
+    for i, sec in zip(select.index, select.sections):
+        win = streak_window(sec, t, st["duration"])
+        if win is None or sec.feature not in tracks.features or not moving_along(sec, t, velocity[sec.feature]):
+            continue
+        start[sec.feature] = min(start.get(sec.feature, np.inf), win[0])
+        ft = tracks.features[sec.feature]
+        c, r, a = streak_discs(sec, t, st, to_image, seed=i)
+        # Cues trail the feature: at a sudden turn (a bounce) the head of a section can sit on the
+        # feature's leading side for a frame; the discs there are dropped.
+        keep = _behind(c, apply(to_image, ft.centroid_at(min(t, len(ft) - 1))[None])[0],
+                       apply(to_image, np.stack([ft.centroid_at(min(max(t - 1, 0), len(ft) - 1)),
+                                                 ft.centroid_at(min(t, len(ft) - 1))]))) 
+        discs.setdefault(sec.feature, []).append((c[keep], r[keep], a[keep]))
+    depth = dict(tracks.depth or {})
+    out = []
+    for name, ft in tracks.features.items():
+        lines = Polylines()
+        last = len(ft) - 1
+        if ec["enabled"]:
+            step = max(int(ec["interval"]), 1)
+            ks = [k for k in range(1, int(ec["count"]) + 1) if t - k * step >= 0]
+            echo_lines(((k, ft.contour(min(t - k * step, last))) for k in ks), t, style, to_image, lines)
+        if gh["enabled"] and name in start:
+            taus = [tau for tau in ghost_times(t, start[name], gh["interval"]) if tau <= last]
+            ghost_lines(((tau, feature_edge(ft, tau, spacing=3.0)) for tau in taus), t, style, to_image, lines)
+        parts = discs.get(name, [])
+        d = (np.concatenate([p[0] for p in parts]) if parts else np.zeros((0, 2), np.float32),
+             np.concatenate([p[1] for p in parts]) if parts else np.zeros(0, np.float32),
+             np.concatenate([p[2] for p in parts]) if parts else np.zeros((0, 4), np.float32))
+        if opacity != 1.0:
+            d[2][:, 3] *= opacity
+            for c in lines.colors:
+                c[:, 3] *= opacity
+        fc = FeatureCues(name, int(depth.get(name, 0)), d, lines)
+        if fc.empty:
+            continue
+        mine = depth.get(name, 0)
+        fc.holes = [other.contour(min(t, len(other) - 1), tracks.homographies[t_img])
+                    for oname, other in tracks.features.items() if depth.get(oname, 0) <= mine]
+        out.append(fc)
+    out.sort(key=lambda fc: (-fc.depth, fc.feature))
+    return out

@@ -1,0 +1,393 @@
+"""The H-filter of paper Sec. 4.1, Eq. (3): choose which smooth sections get streak lines.
+
+Starting from an empty selection ``sigma``, each step adds the remaining section ``x`` that
+maximises the bracket of Eq. (3),
+
+    alpha v(x) + beta L(x) - gamma D(x) - delta omega(x, sigma; w) + zeta rho(x),
+
+and stops when the best bracket falls below a lower bound. ``omega`` is the largest overlap area
+between ``x`` and any chosen section, both drawn as strokes of width ``w`` over the frames they
+share. Only sections that co-exist in time are ever compared, so the cost grows with the number of
+sections, not with its square; with a penalty (``delta >= 0``) an overlap is measured only when
+the section concerned could otherwise be the next one chosen. Nothing is cached across calls.
+"""
+
+from __future__ import annotations
+
+import bisect
+import heapq
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from mcflow.cues.model import SectionSet, Selection, SmoothSection
+
+# Sampling lines sit at (j + _PHASE) c. A line samples a stroke edge exactly unless the edge lies
+# on the line; at this odd phase no round coordinate does (at phase 0 an integer one, e.g. the
+# edge y = 30 of a horizontal stroke, would gain or lose a whole line of area).
+_PHASE = 0.5123
+
+
+def section_terms(section: SmoothSection) -> tuple[float, float, float, float]:
+    """The per-section terms of Eq. (3).
+
+    Parameters
+    ----------
+    section : SmoothSection
+        One smooth section (compensated px, integer frames).
+
+    Returns
+    -------
+    v : float
+        Mean speed ``L(x) / t(x)``, px per frame.
+    L : float
+        Arc length of the fitted curve, px.
+    D : float
+        Mean distance of the section's data points from the feature's convex hull, px.
+    rho : float
+        Mean absolute boundary curvature at the data points, 1/px.
+    """
+    return (
+        float(section.speed),
+        float(section.length),
+        float(np.mean(section.hull_dist)),
+        float(np.mean(section.curvature)),
+    )
+
+
+class _Lattice:
+    """How strokes of width ``w`` are sampled, shared by every section of one call.
+
+    Strokes are cut by parallel lines ``c = w / max(8, ceil(w))`` px apart (at most 1 px, and
+    a divisor of ``w``): direction 0 uses the lines ``y = (j + _PHASE) c`` and measures x
+    intervals on them, direction 1 the lines ``x = (j + _PHASE) c`` and y intervals. The lines are
+    the same for every pair, so a stroke is sampled the same way whatever it is compared with;
+    along a line the cut is exact. The lines are laid end to end on one axis (line ``j`` covers
+    ``[j span, (j + 1) span)``, measured from ``origin``) so that areas reduce to 1-D unions.
+    """
+
+    __slots__ = ("c", "origin", "r", "span")
+
+    def __init__(self, w: float, geoms: Sequence[_Geom]):
+        self.r = 0.5 * w
+        self.c = w / max(8, math.ceil(w))
+        self.origin, self.span = [], []
+        for d in (0, 1):
+            lo = min(g.box[d] for g in geoms) - self.r - 1.0
+            hi = max(g.box[2 + d] for g in geoms) + self.r + 1.0
+            self.origin.append(lo)
+            self.span.append(hi - lo + 1.0)
+
+
+class _Geom:
+    """One section as the overlap measure sees it, built lazily, at most once per call.
+
+    A stroke of width ``w`` along the curve is the union of discs of radius ``w / 2`` centred on
+    it. The discs are placed at least every ``c`` px of arc length and at every frame's position
+    ``G(g(t))``, so the stretch traced over frames ``lo..hi`` is a contiguous run of discs (the
+    gaps between discs thin the stroke by under 1 % of its width). Each disc is cut by the
+    lattice lines into intervals, stored as sorted keys on the laid-out axis.
+    """
+
+    __slots__ = ("_cuts", "_section", "box", "boxes", "frame_k", "t0", "t1", "xy")
+
+    def __init__(self, section: SmoothSection):
+        self.t0 = int(section.t0)
+        self.t1 = int(section.t1)
+        curve = np.asarray(section.curve, np.float64)
+        lo, hi = curve.min(axis=0), curve.max(axis=0)
+        self.box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+        self._section = section
+        self.xy = None
+        self._cuts = [None, None]
+
+    def build(self, lat: _Lattice) -> None:
+        if self.xy is not None:
+            return
+        curve = np.asarray(self._section.curve, np.float64)
+        s_frames = np.clip(np.asarray(self._section.s, np.float64), 0.0, 1.0)
+        # disc spacing <= c px even where the table is not quite evenly spaced
+        longest = float(np.linalg.norm(np.diff(curve, axis=0), axis=1).max(initial=0.0))
+        steps = max(1, math.ceil(longest * (len(curve) - 1) / lat.c))
+        s_all = np.unique(np.concatenate([np.linspace(0.0, 1.0, steps + 1), s_frames]))
+        frame_k = np.searchsorted(s_all, s_frames)
+        u = np.linspace(0.0, 1.0, len(curve))
+        self.xy = (np.interp(s_all, u, curve[:, 0]), np.interp(s_all, u, curve[:, 1]))
+        self.frame_k = frame_k.tolist()
+        # bounding box of the disc centres from each frame to the next (both included)
+        head, nxt = frame_k[:-1], frame_k[1:]
+        self.boxes = tuple(
+            [np.minimum(np.minimum.reduceat(v, head), v[nxt]).tolist() for v in self.xy]
+            + [np.maximum(np.maximum.reduceat(v, head), v[nxt]).tolist() for v in self.xy]
+        )
+
+    def cuts(self, d: int, lat: _Lattice) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(lo, hi, k)``: the discs' cuts by the lines of direction ``d``, as keys on the
+        laid-out axis sorted by ``lo``, and the disc each came from."""
+        if self._cuts[d] is None:
+            along, across = self.xy[d], self.xy[1 - d]
+            c, r = lat.c, lat.r
+            ja = np.ceil((across - r) / c - _PHASE).astype(np.int64)
+            cnt = np.floor((across + r) / c - _PHASE).astype(np.int64) - ja + 1
+            k = np.repeat(np.arange(len(along)), cnt)
+            line = ja[k] + np.arange(int(cnt.sum())) - (np.cumsum(cnt) - cnt)[k]
+            half = np.sqrt(np.maximum(r * r - ((line + _PHASE) * c - across[k]) ** 2, 0.0))
+            base = line * lat.span[d] + (along[k] - lat.origin[d])
+            lo = base - half
+            order = np.argsort(lo, kind="stable")
+            self._cuts[d] = (lo[order], (base + half)[order], k[order])
+        return self._cuts[d]
+
+    def span_box(self, lo: int, hi: int) -> tuple[float, float, float, float]:
+        """Bounding box ``(x0, y0, x1, y1)`` of the disc centres over frames ``lo..hi``."""
+        i, j = lo - self.t0, hi - self.t0
+        if i == j:
+            k = self.frame_k[i]
+            x, y = float(self.xy[0][k]), float(self.xy[1][k])
+            return x, y, x, y
+        x0, y0, x1, y1 = self.boxes
+        return min(x0[i:j]), min(y0[i:j]), max(x1[i:j]), max(y1[i:j])
+
+
+def _union_sorted(lo: np.ndarray, hi: np.ndarray) -> float:
+    """Total length of a union of intervals [lo, hi] given in order of ``lo``."""
+    if len(lo) == 0:
+        return 0.0
+    # the union spans lo[0]..max(hi) less the gaps, each gap opening where an interval starts
+    # beyond the reach of all earlier ones
+    reach = np.maximum.accumulate(hi)
+    gaps = np.maximum(lo[1:] - reach[:-1], 0.0).sum()
+    return float(reach[-1] - lo[0] - gaps)
+
+
+def _overlap(a: _Geom, b: _Geom, lat: _Lattice) -> float:
+    lo, hi = max(a.t0, b.t0), min(a.t1, b.t1)
+    if lo > hi:
+        return 0.0
+    a.build(lat)
+    b.build(lat)
+    r, c = lat.r, lat.c
+    ka = a.frame_k[lo - a.t0], a.frame_k[hi - a.t0]
+    kb = b.frame_k[lo - b.t0], b.frame_k[hi - b.t0]
+    ba, bb = a.span_box(lo, hi), b.span_box(lo, hi)
+    if max(ba[0], bb[0]) - min(ba[2], bb[2]) >= 2 * r or max(ba[1], bb[1]) - min(ba[3], bb[3]) >= 2 * r:
+        return 0.0
+    # Strokes side by side (neighbouring trails) have overlapping boxes yet may be apart. Every
+    # disc centre lies within (step - 1) c of a coarse sample, so coarse samples further apart
+    # than w + 2 (step - 1) c prove the strokes disjoint.
+    step = 1 + int(r / (2 * c))
+    sl_a, sl_b = slice(ka[0], ka[1] + 1, step), slice(kb[0], kb[1] + 1, step)
+    dx = a.xy[0][sl_a][:, None] - b.xy[0][sl_b][None, :]
+    dy = a.xy[1][sl_a][:, None] - b.xy[1][sl_b][None, :]
+    if (dx * dx + dy * dy).min() > (2 * r + 2 * (step - 1) * c) ** 2:
+        return 0.0
+    # Cut across the strokes' longer extent: a line along a stroke would see its edges only
+    # where they cross lines, which for a stroke parallel to them quantises its width to c.
+    wide = max(ba[2], bb[2]) - min(ba[0], bb[0]) > max(ba[3], bb[3]) - min(ba[1], bb[1])
+    d = 1 if wide else 0
+    j0 = math.ceil((max(ba[1 - d], bb[1 - d]) - r) / c - _PHASE)
+    j1 = math.floor((min(ba[3 - d], bb[3 - d]) + r) / c - _PHASE)
+    if j1 < j0:
+        return 0.0
+    # only the lines where both strokes can be; |A n B| = |A| + |B| - |A u B| over them
+    window = np.array([j0 * lat.span[d], (j1 + 1) * lat.span[d]])
+    parts = []
+    for g, (k0, k1) in ((a, ka), (b, kb)):
+        klo, khi, kk = g.cuts(d, lat)
+        i0, i1 = klo.searchsorted(window)
+        klo, khi = klo[i0:i1], khi[i0:i1]
+        if k0 > 0 or k1 < len(g.xy[0]) - 1:
+            kk = kk[i0:i1]
+            m = (kk >= k0) & (kk <= k1)
+            klo, khi = klo[m], khi[m]
+        parts.append((klo, khi))
+    (la, ha), (lb, hb) = parts
+    if len(la) == 0 or len(lb) == 0:
+        return 0.0
+    lo_ab = np.concatenate([la, lb])
+    order = np.argsort(lo_ab, kind="stable")  # two sorted runs: a merge
+    both = _union_sorted(lo_ab[order], np.concatenate([ha, hb])[order])
+    inter = _union_sorted(la, ha) + _union_sorted(lb, hb) - both
+    # keys are large (line * span), so a true 0 comes back as rounding noise of ~1e-9 px
+    return inter * c if inter > 1e-6 else 0.0
+
+
+def _boxes_apart(a: _Geom, b: _Geom, w: float) -> bool:
+    """True when the whole curves, drawn with width w, cannot touch (cheap pre-check)."""
+    return (
+        a.box[0] - b.box[2] > w
+        or b.box[0] - a.box[2] > w
+        or a.box[1] - b.box[3] > w
+        or b.box[1] - a.box[3] > w
+    )
+
+
+def overlap_area(a: SmoothSection, b: SmoothSection, w: float) -> float:
+    """Spatio-temporal overlap of two sections: the paper's per-pair term of ``omega``.
+
+    Over the frames both sections exist, ``[max(t0), min(t1)]``, each section traces a stretch of
+    its curve ``G(g(t))``; both stretches are drawn as strokes of width ``w`` (round caps and
+    joins) and the area of their intersection is returned. Sections that share no frame overlap
+    by exactly 0; sharing one frame gives the lens of two discs of diameter ``w``.
+
+    Parameters
+    ----------
+    a, b : SmoothSection
+        The two sections (compensated px, integer frames).
+    w : float
+        Stroke width, px (> 0).
+
+    Returns
+    -------
+    float
+        Intersected area, px^2: exact along parallel lines at most ``min(1, w / 8)`` px apart,
+        summed over the lines (run across the strokes' longer extent), so within about 1 % for
+        strokes longer than ``w`` (a lone disc: within 5 %). Exactly symmetric in ``a`` and ``b``.
+    """
+    if not w > 0:
+        raise ValueError(f"overlap width w must be > 0 px, got {w}")
+    ga, gb = _Geom(a), _Geom(b)
+    return _overlap(ga, gb, _Lattice(float(w), (ga, gb)))
+
+
+def h_filter(
+    sections: Sequence[SmoothSection],
+    *,
+    alpha: float,
+    beta: float,
+    gamma: float,
+    delta: float,
+    zeta: float,
+    w: float,
+    lower_bound: float,
+    max_count: int | None = None,
+) -> list[tuple[int, float]]:
+    """Greedy selection of streak-line sections by Eq. (3).
+
+    Parameters
+    ----------
+    sections : sequence of SmoothSection
+        Candidates (compensated px, integer frames).
+    alpha, beta, gamma, delta, zeta : float
+        Weights of mean speed (per px/frame), length (per px), hull distance (per px), overlap
+        area (per px^2) and mean curvature (per 1/px).
+    w : float
+        Stroke width used to measure overlap, px (> 0).
+    lower_bound : float
+        Selection stops once the best remaining gain is below this.
+    max_count : int, optional
+        Stop after this many sections.
+
+    Returns
+    -------
+    list of (int, float)
+        ``(index into sections, gain)`` in the order the sections were added; the gain is the
+        bracket of Eq. (3) at that step, so ``H`` is its running sum. Ties go to the lower index.
+    """
+    if not w > 0:
+        raise ValueError(f"overlap width w must be > 0 px, got {w}")
+    n = len(sections)
+    limit = n if max_count is None else max(0, min(int(max_count), n))
+    if n == 0 or limit == 0:
+        return []
+    geoms = [_Geom(x) for x in sections]
+    lat = _Lattice(float(w), geoms)
+    base = []
+    for x in sections:
+        v, length, d, rho = section_terms(x)
+        base.append(alpha * v + beta * length - gamma * d + zeta * rho)
+    omega = [0.0] * n
+    alive = [True] * n
+    # With a penalty (delta >= 0) gains only fall as sections are chosen, so the heap may hold
+    # stale keys that are upper bounds: a section's overlaps are measured only when it reaches
+    # the front (and one that starts below the bound never is). A reward (delta < 0) makes gains
+    # rise, so overlaps are measured as soon as a co-existing section is chosen.
+    lazy = delta >= 0
+    pending: list[list[int]] = [[] for _ in range(n)]
+    heap = [(-base[i], i) for i in range(n) if not lazy or base[i] >= lower_bound]
+    heapq.heapify(heap)
+    candidates = [False] * n
+    for _, i in heap:
+        candidates[i] = True
+
+    order = sorted(range(n), key=lambda i: (geoms[i].t0, i))
+    t0_sorted = [geoms[i].t0 for i in order]
+    longest = max(g.t1 - g.t0 for g in geoms)
+
+    def gain(i: int) -> float:
+        return base[i] - delta * omega[i]
+
+    def register(y: int) -> None:
+        # candidates co-existing with y (t0 <= y.t1 and t1 >= y.t0): no duration exceeds
+        # `longest`, so they start within [y.t0 - longest, y.t1]
+        gy = geoms[y]
+        lo = bisect.bisect_left(t0_sorted, gy.t0 - longest)
+        hi = bisect.bisect_right(t0_sorted, gy.t1)
+        for i in order[lo:hi]:
+            if not (alive[i] and candidates[i] and geoms[i].t1 >= gy.t0) or _boxes_apart(geoms[i], gy, w):
+                continue
+            if lazy:
+                pending[i].append(y)
+                continue
+            ov = _overlap(geoms[i], gy, lat)
+            if ov > omega[i]:
+                omega[i] = ov
+                heapq.heappush(heap, (-gain(i), i))
+
+    def front() -> int | None:
+        """The remaining section with the largest gain (lowest index among equals), or None
+        when that gain is below the bound."""
+        while heap:
+            neg, i = heap[0]
+            if not alive[i] or (not lazy and -neg != gain(i)):
+                heapq.heappop(heap)  # chosen already, or superseded by a higher gain
+                continue
+            if -neg < lower_bound:
+                return None
+            heapq.heappop(heap)
+            if not pending[i]:
+                return i
+            # refresh only until i stops being the front-runner; what is left pending keeps
+            # its key an upper bound of the true gain
+            while pending[i]:
+                omega[i] = max(omega[i], _overlap(geoms[i], geoms[pending[i].pop()], lat))
+                if heap and (-gain(i), i) > heap[0]:
+                    break
+            heapq.heappush(heap, (-gain(i), i))
+        return None
+
+    chosen: list[tuple[int, float]] = []
+    while len(chosen) < limit:
+        pick = front()
+        if pick is None:
+            break
+        alive[pick] = False
+        chosen.append((pick, gain(pick)))
+        register(pick)
+    return chosen
+
+
+def select_sections(sections: SectionSet, **weights) -> Selection:
+    """Run :func:`h_filter` over a clip's sections and package the result.
+
+    Parameters
+    ----------
+    sections : SectionSet
+        Every smooth section of the clip.
+    **weights
+        The keyword arguments of :func:`h_filter` (``alpha``, ``beta``, ``gamma``, ``delta``,
+        ``zeta``, ``w``, ``lower_bound``, optionally ``max_count``), e.g. a style's ``select``.
+
+    Returns
+    -------
+    Selection
+        The chosen sections in the order they were added, with their indices and gains.
+    """
+    picked = h_filter(sections.sections, **weights)
+    return Selection(
+        frames=sections.frames,
+        sections=tuple(sections.sections[i] for i, _ in picked),
+        index=tuple(i for i, _ in picked),
+        gains=tuple(g for _, g in picked),
+    )

@@ -1,0 +1,20 @@
+"""Correspondence trails over each feature's trailing edge (Sec. 4.1)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from ..engine.node import node
+from ..engine.types import Range
+
+
+@node()
+def trails(track, *, spacing: Annotated[float, Range(0.5, 50)] = 4.0, min_speed: float = 0.5,
+           min_length: Annotated[int, Range(2, 10000)] = 3) -> Any:
+    """Trailing-edge samples every `spacing` px linked frame to frame; trails shorter than `min_length` dropped."""
+    from ..cues.trails import clip_trails
+    from ..vision.tracks import TrackSet
+
+    if not isinstance(track, TrackSet):
+        raise ValueError("trails needs the output of a `track` node")
+    return clip_trails(track, spacing=spacing, min_speed=min_speed, min_length=min_length)

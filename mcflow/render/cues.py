@@ -1,0 +1,44 @@
+"""One frame's augmentation cell: each feature's cues drawn, hidden behind the features in front of
+them, and stacked furthest first (paper Sec. 4.1 and 4.4)."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from .composite import over_layers
+from .lines import CueLayer
+
+
+def draw_cues(layer: CueLayer, groups) -> np.ndarray:
+    """Draw per-feature cue groups into one premultiplied RGBA layer.
+
+    Parameters
+    ----------
+    layer : the GL layer to draw with (its size is the frame's).
+    groups : iterable of objects with ``lines`` (``.packed()`` -> the arguments of
+        :meth:`CueLayer.lines`), ``discs`` (centres, radii, colours) and ``holes`` (list of (N, 2)
+        frame pixel contours), furthest first (:func:`mcflow.cues.frame.frame_cues`).
+
+    Returns
+    -------
+    (H, W, 4) uint8 premultiplied RGBA. Ghost lines are composited "over"; streak discs are a
+    swept brush (per-channel maximum), so a streak's opacity is its discs' own, however densely
+    they overlap; a group's pixels inside its holes are cleared before it is stacked.
+    """
+    h, w = layer.height, layer.width
+    out = np.zeros((h, w, 4), np.uint8)
+    buf = np.empty((h, w, 4), np.uint8)
+    hidden = np.zeros((h, w), np.uint8)
+    for g in groups:
+        layer.clear()
+        layer.lines(*g.lines.packed())
+        layer.discs(*g.discs, blend="max")
+        img = layer.read(buf)
+        if g.holes:
+            hidden[:] = 0
+            cv2.fillPoly(hidden, [np.round(np.asarray(c) * 4).astype(np.int32) for c in g.holes], 1,
+                         cv2.LINE_8, shift=2)
+            img[hidden.astype(bool)] = 0
+        out = over_layers(out, img)
+    return out

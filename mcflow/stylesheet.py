@@ -1,0 +1,63 @@
+"""The style presets at a glance: their one-line descriptions, and a thumbnail of each rendered on
+the demo scene (what ``styles/README.md`` shows; ``mcflow styles --thumbnails DIR`` remakes them)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .presets import load_style, preset_names
+from .resources import data_dir
+
+THUMB_SIZE = (320, 180)
+THUMB_FRAMES = 60
+THUMB_FRAME = 44   # the ball falling fast just before its second bounce, earlier bounces behind it
+
+
+def describe(name: str) -> str:
+    """The leading comment of preset ``name``'s YAML file as one line, without its ``NAME:`` prefix."""
+    lines = []
+    for line in (data_dir("styles") / f"{name}.yaml").read_text(encoding="utf-8").splitlines():
+        text = line.lstrip("#").strip()
+        if not line.startswith("#") or not text:
+            break
+        lines.append(text)
+        if text.endswith("."):   # the first sentence is the description
+            break
+    text = " ".join(x for x in lines if x)
+    return text.split(":", 1)[1].strip() if text.startswith(f"{name}:") else text
+
+
+def renders_augmentation(name: str) -> bool:
+    """Whether a preset draws only augmentation cues (deformation presets need the deformation stage)."""
+    return load_style(name).get("deform", {}).get("mode", "none") == "none"
+
+
+def thumbnails(out_dir: str | Path, *, store=None, names: list[str] | None = None, frame: int = THUMB_FRAME,
+               quiet: bool = True) -> list[Path]:
+    """Render frame ``frame`` of the demo graph (at 320x180) with each preset; write ``OUT/NAME.png``.
+
+    The analysis (camera, track, trails, sections) is computed once and shared through the cache;
+    only ``select`` onward reruns per preset.
+    """
+    import cv2
+
+    from .engine.run import Runner
+    from .engine.store import Store
+    from .spec import load_graph
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    store = store if store is not None else Store()
+    w, h = THUMB_SIZE
+    sets = [f"source.width={w}", f"source.height={h}", f"source.frames={THUMB_FRAMES}"]
+    written = []
+    for name in names or [n for n in preset_names() if renders_augmentation(n)]:
+        graph = load_graph(data_dir("graphs") / "demo.yaml", [*sets, f"style={name}"])
+        runner = Runner(graph, store, progress=not quiet)
+        runner.run(["composite"])
+        img = runner.value("composite").get(frame)
+        path = out / f"{name}.png"
+        if not cv2.imwrite(str(path), cv2.cvtColor(img, cv2.COLOR_RGB2BGR)):
+            raise OSError(f"cannot write {path}")
+        written.append(path)
+    return written

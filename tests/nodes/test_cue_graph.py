@@ -1,0 +1,75 @@
+"""The augmentation pipeline end to end on the demo graph (synthetic bounce, tracked for real):
+streaks and ghosts follow the ball's real path, trail it and are never ahead of it; a style edit
+reruns only `render` onward."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mcflow.cli import main
+from mcflow.engine.run import Runner
+from mcflow.engine.store import Store
+from mcflow.spec import load_graph
+
+REPO = Path(__file__).resolve().parents[2]
+DEMO = REPO / "graphs" / "demo.yaml"
+SETS = ["source.frames=60", "source.width=320", "source.height=180"]
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    store = Store(tmp_path_factory.mktemp("cache"))
+    g = load_graph(DEMO, SETS)
+    runner = Runner(g, store)
+    runner.run(["render"])
+    return runner, g
+
+
+@pytest.mark.slow
+def test_demo_cues_trail_the_ball_on_its_real_path(demo):
+    runner, g = demo
+    truth = runner.value("source").scene().truth
+    centre = np.asarray(truth.center["ball"], np.float64)
+    radius = float(truth.radius["ball"])
+    layer = runner.value("render")
+    sel = runner.value("select")
+    assert 1 <= len(sel.sections) and all(sec.feature == "ball" for sec in sel.sections)
+    style = g.style
+    half = 0.5 * max(float(style["streak"]["width"]), float(style["ghost"]["thickness"]))
+    duration = int(style["streak"]["duration"])
+    drawn = 0
+    for t in range(2, len(layer)):
+        a = layer.get(t)[..., 3]
+        ys, xs = np.nonzero(a > 24)
+        if len(xs) == 0:
+            continue
+        drawn += 1
+        p = np.stack([xs, ys], 1).astype(np.float64)
+        v = centre[t] - centre[t - 1]
+        speed = np.linalg.norm(v)
+        if speed > 1.0:   # never ahead of the ball: behind its centre along the motion (+ stroke, AA)
+            ahead = (p - centre[t]) @ (v / speed)
+            assert ahead.max() <= half + 2.0, (t, ahead.max())
+        # on the ball's real path over the streak's duration (within the ball's radius + stroke)
+        past = centre[max(0, t - duration - 1): t + 1]
+        d = np.min(np.linalg.norm(p[:, None, :] - past[None, :, :], axis=2), axis=1)
+        assert np.percentile(d, 99) <= radius + half + 2.0, (t, np.percentile(d, 99))
+        # never over the ball itself
+        inside = np.linalg.norm(p - centre[t], axis=1) < radius - 2.0
+        assert not inside.any(), t
+    assert drawn >= 0.6 * (len(layer) - 2), f"cues drawn in only {drawn} frames"
+
+
+@pytest.mark.slow
+def test_streak_width_edit_reruns_only_render_onward(workdir):
+    sets = [a for s in ["source.frames=24", "source.width=160", "source.height=96"] for a in ("--set", s)]
+    assert main(["run", str(DEMO), *sets, "-q", "--report", "r1.json"]) == 0
+    assert main(["run", str(DEMO), *sets, "--set", "style.streak.width=10", "-q", "--report", "r2.json"]) == 0
+    st = {k: v["status"] for k, v in json.loads((workdir / "r2.json").read_text())["nodes"].items()}
+    for name in ("source", "camera", "track", "trails", "sections", "select"):
+        assert st[name] == "cached", (name, st)
+    assert st["render"] == "computed" and st["write"] == "computed"
