@@ -9,10 +9,14 @@ thickness and colour per call, so the baseline draws each polyline with its mean
 width and mean colour: it does less than the GL path (no per-vertex width or
 opacity), which makes the speed-up conservative.
 
-Rows: the demo load (1,500 discs, 40 ghost polylines of 12 vertices) or the one
-given on the command line, and the same load times 10.
+Rows: the demo load or the one given on the command line, and the same load times 10. The demo
+load is measured: the demo graph (`graphs/demo.yaml`, ghosts preset) is run through `select` at
+1280x720 (cached in a scratch store under bench/results/), and its busiest frame's counts of
+streak discs, ghost-line vertices and polylines are the load; the cue positions in the timed
+rows are random (same counts). A last line times the whole per-frame work of the `render` op
+on the demo's real cues (geometry on the CPU, GL draw, readback, depth masks), mean over its frames.
 
-    python bench/render_speed.py [--discs 1500] [--ghost-vertices 480] [--polylines 40]
+    python bench/render_speed.py [--discs N --ghost-vertices N --polylines N]
                                  [--repeat 20] [--cpu-repeat 3] [--out bench/results/render_speed.json]
 """
 
@@ -161,15 +165,66 @@ def run_load(layer: CueLayer, n_discs: int, n_vertices: int, n_lines: int, repea
     }
 
 
+def demo_cues():
+    """The demo's analysis at 1280x720 (select, track, style) from a scratch cache."""
+    from mcflow.engine.run import Runner
+    from mcflow.engine.store import Store
+    from mcflow.spec import load_graph
+
+    graph = load_graph(Path(__file__).resolve().parents[1] / "graphs" / "demo.yaml",
+                       [f"source.width={WIDTH}", f"source.height={HEIGHT}"])
+    runner = Runner(graph, Store(Path(__file__).resolve().parent / "results" / "render_speed_cache"))
+    runner.run(["select"])
+    return runner.value("select"), runner.value("track"), graph.style, len(runner.value("source"))
+
+
+def demo_load(select, track, style, frames) -> dict:
+    """Per-frame counts of the demo's cues; the peak frame is the benchmark's demo load."""
+    from mcflow.cues.frame import frame_cues
+    from mcflow.style import resolve
+
+    counts = []
+    for t in range(frames):
+        groups = frame_cues(select, track, t, resolve(style, t))
+        counts.append((sum(len(g.discs[0]) for g in groups), sum(len(p) for g in groups for p in g.lines.points),
+                       sum(len(g.lines) for g in groups)))
+    c = np.array(counts)
+    peak = int(np.argmax(c[:, 0] + c[:, 1]))
+    return {"frame": peak, "discs": int(c[peak, 0]), "ghost_vertices": int(c[peak, 1]),
+            "polylines": int(max(c[peak, 2], 1)), "mean": c.mean(axis=0).tolist()}
+
+
+def time_render_op(select, track, style, frames) -> float:
+    """Mean ms per frame of the `render` op's work on the demo's cues (geometry + GL + masks)."""
+    from mcflow.cues.frame import frame_cues
+    from mcflow.render.cues import draw_cues
+    from mcflow.style import resolve
+
+    with CueLayer(WIDTH, HEIGHT) as layer:
+        draw_cues(layer, frame_cues(select, track, frames // 2, resolve(style, frames // 2)))  # warm-up
+        t0 = time.perf_counter()
+        for t in range(frames):
+            draw_cues(layer, frame_cues(select, track, t, resolve(style, t)))
+        return 1e3 * (time.perf_counter() - t0) / frames
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--discs", type=int, default=1_500)
-    parser.add_argument("--ghost-vertices", type=int, default=480, help="total, over all polylines")
-    parser.add_argument("--polylines", type=int, default=40)
+    parser.add_argument("--discs", type=int, help="disc count (default: the demo's busiest frame)")
+    parser.add_argument("--ghost-vertices", type=int, help="total, over all polylines (default: the demo's)")
+    parser.add_argument("--polylines", type=int, help="ghost polylines (default: the demo's)")
     parser.add_argument("--repeat", type=int, default=20, help="GL frames timed per load (median reported)")
     parser.add_argument("--cpu-repeat", type=int, default=3, help="OpenCV frames timed per load")
     parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "results" / "render_speed.json")
     args = parser.parse_args(argv)
+    demo_info = render_op_ms = None
+    if None in (args.discs, args.ghost_vertices, args.polylines):
+        analysis = demo_cues()
+        demo_info = demo_load(*analysis)
+        render_op_ms = time_render_op(*analysis)
+        args.discs = demo_info["discs"] if args.discs is None else args.discs
+        args.ghost_vertices = demo_info["ghost_vertices"] if args.ghost_vertices is None else args.ghost_vertices
+        args.polylines = demo_info["polylines"] if args.polylines is None else args.polylines
     if min(args.discs, args.ghost_vertices, args.polylines) < 0 or (args.ghost_vertices and not args.polylines):
         parser.error("loads must be >= 0, and ghost vertices need at least one polyline")
 
@@ -189,6 +244,8 @@ def main(argv: list[str] | None = None) -> int:
         "gl": {**info, "setup_s": setup_s, "repeat": args.repeat},
         "cv2": {"opencv": cv2.__version__, "repeat": args.cpu_repeat},
         "rows": rows,
+        "demo_load": demo_info,
+        "render_op_ms_per_frame_demo": render_op_ms,
         "targets": {
             "gl_ms_per_frame_max": TARGET_MS,
             "speedup_min": TARGET_SPEEDUP,
@@ -209,6 +266,12 @@ def main(argv: list[str] | None = None) -> int:
     for row in rows:
         load = f"{row['discs']:,} / {row['ghost_vertices']:,} / {row['polylines']:,}"
         print(f"{load:<44}{row['gl_ms_per_frame']:>9.2f}{row['cv2_ms_per_frame']:>11.1f}{row['speedup']:>9.1f}x")
+    if demo_info:
+        print(f"demo load = its busiest frame ({demo_info['frame']}); mean per frame: "
+              f"{demo_info['mean'][0]:.0f} discs, {demo_info['mean'][1]:.0f} ghost vertices, "
+              f"{demo_info['mean'][2]:.1f} polylines")
+        print(f"the render op on the demo's real cues at {WIDTH}x{HEIGHT} (geometry + GL + masks): "
+              f"{render_op_ms:.2f} ms per frame (mean over its frames)")
     verdict = "met" if result["targets"]["met"] else "NOT met"
     print(f"targets (demo load: GL <= {TARGET_MS:g} ms, >= {TARGET_SPEEDUP:g}x): {verdict}; wrote {args.out}")
     return 0

@@ -8,9 +8,9 @@ from pathlib import Path
 from .presets import load_style, preset_names
 from .resources import data_dir
 
-THUMB_SIZE = (320, 180)
+THUMB_SIZE = (320, 180)   # a crop of the demo's 640x360 frame around the ball and its recent path
 THUMB_FRAMES = 60
-THUMB_FRAME = 44   # the ball falling fast just before its second bounce, earlier bounces behind it
+THUMB_FRAME = 36   # the ball falling fast, a few frames before its second bounce
 
 
 def describe(name: str) -> str:
@@ -34,7 +34,8 @@ def renders_augmentation(name: str) -> bool:
 
 def thumbnails(out_dir: str | Path, *, store=None, names: list[str] | None = None, frame: int = THUMB_FRAME,
                quiet: bool = True) -> list[Path]:
-    """Render frame ``frame`` of the demo graph (at 320x180) with each preset; write ``OUT/NAME.png``.
+    """Render frame ``frame`` of the demo graph with each preset; write a 320x180 crop around the
+    ball and its last frames' path to ``OUT/NAME.png``.
 
     The analysis (camera, track, trails, sections) is computed once and shared through the cache;
     only ``select`` onward reruns per preset.
@@ -48,14 +49,23 @@ def thumbnails(out_dir: str | Path, *, store=None, names: list[str] | None = Non
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     store = store if store is not None else Store()
+    import numpy as np
+
     w, h = THUMB_SIZE
-    sets = [f"source.width={w}", f"source.height={h}", f"source.frames={THUMB_FRAMES}"]
+    sets = [f"source.frames={THUMB_FRAMES}"]
     written = []
     for name in names or [n for n in preset_names() if renders_augmentation(n)]:
         graph = load_graph(data_dir("graphs") / "demo.yaml", [*sets, f"style={name}"])
         runner = Runner(graph, store, progress=not quiet)
         runner.run(["composite"])
         img = runner.value("composite").get(frame)
+        tracks = runner.value("track")
+        ft = next(iter(tracks.features.values()))
+        mid = 0.5 * (ft.centroid_at(frame, tracks.homographies[frame])
+                     + ft.centroid_at(max(frame - 8, 0), tracks.homographies[max(frame - 8, 0)]))
+        x0 = int(np.clip(round(mid[0] - w / 2), 0, max(img.shape[1] - w, 0)))
+        y0 = int(np.clip(round(mid[1] - h / 2), 0, max(img.shape[0] - h, 0)))
+        img = np.ascontiguousarray(img[y0:y0 + h, x0:x0 + w])
         path = out / f"{name}.png"
         if not cv2.imwrite(str(path), cv2.cvtColor(img, cv2.COLOR_RGB2BGR)):
             raise OSError(f"cannot write {path}")

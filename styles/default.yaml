@@ -17,7 +17,7 @@ streak:                       # streak lines along selected smooth sections (pap
 
 ghost:                        # ghosting lines: copies of the trailing edge along the streak
   enabled: true               # true/false; draw ghosting lines at all
-  interval: 6                 # frames between successive ghosting lines (1 = dense, motion blur)
+  interval: 6.0               # frames between successive ghosting lines (fractions allowed; <= 1 = dense, motion blur)
   thickness: 1.5              # px; stroke width of a ghosting line
   opacity: 0.5                # 0..1; opacity of the newest ghosting line
   decay: 0.8                  # fraction 0..1 a line's opacity fades by over streak.duration frames of age
@@ -39,7 +39,7 @@ select:                       # weights of Eq. (3), choosing which smooth sectio
   gamma: 0.2                  # penalty weight of mean distance D(x) from the convex hull, per px
   delta: 0.05                 # penalty weight of overlap area omega with chosen streaks, per px^2
   zeta: 10.0                  # weight of mean boundary curvature rho(x), per 1/px
-  w: 8.0                      # px; width the streaks are drawn with when measuring overlap omega
+  w: 12.0                     # px; width the streaks are drawn with when measuring overlap omega (larger = sparser streaks)
   lower_bound: 1.0            # stop adding streaks once the gain of Eq. (3) falls below this
 
 deform:                       # deformation cues (paper Sec. 4.2)

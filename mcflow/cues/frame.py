@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..vision.lcat import apply
+from ..vision.tracks import FeatureTrack
 from .model import Selection
 from .streaks import (
     Polylines,
@@ -38,6 +39,19 @@ class FeatureCues:
     @property
     def empty(self) -> bool:
         return len(self.discs[0]) == 0 and len(self.lines) == 0
+
+
+def edge_at(ft: FeatureTrack, tau: float, spacing: float = 3.0):
+    """:func:`mcflow.cues.trails.feature_edge` at a possibly fractional frame ``tau``: between frames
+    the LCAT is interpolated linearly (Sec. 4.1: ghosting lines are sampled "interpolating if
+    required")."""
+    if float(tau).is_integer():
+        return feature_edge(ft, int(tau), spacing=spacing)
+    at = np.clip([tau - 1.0, tau, tau + 1.0], 0.0, len(ft) - 1.0)
+    frames = np.arange(len(ft), dtype=np.float64)
+    rows = np.stack([np.interp(at, frames, ft.lcat[:, k]) for k in range(4)], 1)
+    sub = replace(ft, lcat=rows, confidence=np.ones(3), error=np.zeros(3), occluded=np.zeros(3, bool))
+    return feature_edge(sub, 1, spacing=spacing)
 
 
 def _behind(points: np.ndarray, centre: np.ndarray, last_two: np.ndarray) -> np.ndarray:
@@ -91,7 +105,7 @@ def frame_cues(select: Selection, tracks, t: int, style: dict, opacity: float = 
             echo_lines(((k, ft.contour(min(t - k * step, last))) for k in ks), t, style, to_image, lines)
         if gh["enabled"] and name in start:
             taus = [tau for tau in ghost_times(t, start[name], gh["interval"]) if tau <= last]
-            ghost_lines(((tau, feature_edge(ft, tau, spacing=3.0)) for tau in taus), t, style, to_image, lines)
+            ghost_lines(((tau, edge_at(ft, tau)) for tau in taus), t, style, to_image, lines)
         parts = discs.get(name, [])
         d = (np.concatenate([p[0] for p in parts]) if parts else np.zeros((0, 2), np.float32),
              np.concatenate([p[1] for p in parts]) if parts else np.zeros(0, np.float32),

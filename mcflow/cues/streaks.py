@@ -206,8 +206,9 @@ def echo_lines(contours, t: int, style: dict, to_image: np.ndarray, out: Polylin
         out.add(pts, cols, float(e.get("thickness", 2.0)), closed=True)
 
 
-def ghost_times(t: int, start: float, interval: int) -> list[int]:
-    """Frames ``t - k interval`` (k >= 1) not before ``start``: where ghosting lines are drawn."""
-    interval = max(int(interval), 1)
-    kmax = int(np.floor((t - start) / interval + 1e-9))
+def ghost_times(t: int, start: float, interval: float) -> list[float]:
+    """Times ``t - k interval`` (k >= 1) not before ``start``: where ghosting lines are drawn.
+    ``interval`` may be a fraction of a frame (dense ghosting, motion blur); at most 512 times."""
+    interval = max(float(interval), 1.0 / 64)
+    kmax = min(int(np.floor((t - start) / interval + 1e-9)), 512)
     return [t - k * interval for k in range(1, kmax + 1)]

@@ -27,7 +27,7 @@ def draw_cues(layer: CueLayer, groups) -> np.ndarray:
     they overlap; a group's pixels inside its holes are cleared before it is stacked.
     """
     h, w = layer.height, layer.width
-    out = np.zeros((h, w, 4), np.uint8)
+    out = None
     buf = np.empty((h, w, 4), np.uint8)
     hidden = np.zeros((h, w), np.uint8)
     for g in groups:
@@ -36,9 +36,14 @@ def draw_cues(layer: CueLayer, groups) -> np.ndarray:
         layer.discs(*g.discs, blend="max")
         img = layer.read(buf)
         if g.holes:
-            hidden[:] = 0
-            cv2.fillPoly(hidden, [np.round(np.asarray(c) * 4).astype(np.int32) for c in g.holes], 1,
-                         cv2.LINE_8, shift=2)
-            img[hidden.astype(bool)] = 0
-        out = over_layers(out, img)
-    return out
+            polys = [np.round(np.asarray(c, np.float64) * 4).astype(np.int32) for c in g.holes]
+            cv2.fillPoly(hidden, polys, 1, cv2.LINE_8, shift=2)
+            # clear only the holes' bounding box (the mask is reset there for the next group)
+            x0, y0, bw, bh = cv2.boundingRect(np.concatenate(polys) // 4)
+            x0, y0 = max(x0 - 1, 0), max(y0 - 1, 0)
+            box = np.s_[y0:y0 + bh + 3, x0:x0 + bw + 3]
+            img[box][hidden[box].astype(bool)] = 0
+            hidden[box] = 0
+        # the first group needs no compositing: over a transparent layer it is itself
+        out = img.copy() if out is None else over_layers(out, img)
+    return out if out is not None else np.zeros((h, w, 4), np.uint8)

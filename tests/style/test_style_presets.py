@@ -68,7 +68,7 @@ def test_presets_say_what_they_are(schema):
     assert streaks["deform"]["mode"] == "none" and streaks["streak"]["opacity"] > 0
     ghosts, blur = load_style("ghosts"), load_style("blur")
     assert ghosts["ghost"]["enabled"] and blur["ghost"]["enabled"]
-    assert blur["ghost"]["interval"] == 1 < ghosts["ghost"]["interval"]
+    assert blur["ghost"]["interval"] <= 1 < ghosts["ghost"]["interval"]
     assert blur["ghost"]["opacity"] < ghosts["ghost"]["opacity"]
     echoes = load_style("echoes")
     assert echoes["echo"]["enabled"] and echoes["echo"]["count"] >= 2
@@ -175,10 +175,23 @@ def test_set_style_preset_replaces_the_graph_style_then_edits_apply(tmp_path):
     g = write(tmp_path, "g.yaml", "mcflow: 1\nstyle: streaks\nnodes:\n  s: {op: solid, params: {frames: 2}}\n")
     assert load_graph(g).style["ghost"]["enabled"] is False
     blur = load_graph(g, ["style=blur"]).style
-    assert blur["ghost"]["interval"] == 1 and blur["streak"]["opacity"] == 0.0
+    assert blur["ghost"]["interval"] == 0.25 and blur["streak"]["opacity"] == 0.0
     edited = load_graph(g, ["style.ghost.interval=2", "style=blur"]).style
     assert edited["ghost"]["interval"] == 2, "edits apply on top of the chosen preset, in any order"
     with pytest.raises(SpecError, match="style=PRESET"):
         load_graph(g, ["style=[1, 2]"])
     with pytest.raises(SpecError, match="no-such-style"):
         load_graph(g, ["style=no-such-style"])
+
+
+def test_styles_readme_documents_every_param_and_shows_every_augmentation_preset(schema):
+    from mcflow.stylesheet import renders_augmentation
+
+    folder = data_dir("styles")
+    text = (folder / "README.md").read_text(encoding="utf-8")
+    for section, params in schema.items():
+        for p in params:
+            assert f"`{section}.{p}`" in text, f"styles/README.md does not document {section}.{p}"
+    for name in preset_names():
+        if renders_augmentation(name):
+            assert f"thumbnails/{name}.png" in text and (folder / "thumbnails" / f"{name}.png").is_file(), name
