@@ -61,6 +61,20 @@ def _over(top: np.ndarray, bottom: np.ndarray, w: int) -> np.ndarray:
     return out.astype(np.uint8)
 
 
+def _over_box(top: np.ndarray, bottom: np.ndarray, w: int) -> np.ndarray:
+    """:func:`_over`, computed only inside the bounding box of ``top``'s non-zero pixels (a cue layer
+    is mostly empty); outside it a zero ``top`` leaves ``bottom`` exactly as it is."""
+    used = top.reshape(top.shape[0], -1).any(axis=1)
+    rows = np.flatnonzero(used)
+    if len(rows) == 0:
+        return bottom.copy()
+    cols = np.flatnonzero(top[rows[0]: rows[-1] + 1].any(axis=(0, 2)))
+    box = np.s_[rows[0]: rows[-1] + 1, cols[0]: cols[-1] + 1]
+    out = bottom.copy()
+    out[box] = _over(top[box], bottom[box], w)
+    return out
+
+
 def over(layer: np.ndarray, frame: np.ndarray, opacity: float = 1.0) -> np.ndarray:
     """Composite a premultiplied RGBA layer over an opaque RGB frame.
 
@@ -88,7 +102,7 @@ def over(layer: np.ndarray, frame: np.ndarray, opacity: float = 1.0) -> np.ndarr
     w = _weight(opacity)
     if w == 0:
         return frame.copy()
-    return _over(layer, frame, w)
+    return _over_box(layer, frame, w)
 
 
 def over_layers(bottom: np.ndarray, top: np.ndarray, opacity: float = 1.0) -> np.ndarray:
@@ -115,7 +129,7 @@ def over_layers(bottom: np.ndarray, top: np.ndarray, opacity: float = 1.0) -> np
     w = _weight(opacity)
     if w == 0:
         return bottom.copy()
-    return _over(top, bottom, w)
+    return _over_box(top, bottom, w)
 
 
 def premultiply(rgba: np.ndarray) -> np.ndarray:

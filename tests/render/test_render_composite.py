@@ -100,3 +100,22 @@ def test_disc_layer_over_frame(ctx):
     out = over(layer, frame)
     assert out[8, 8].tolist() == [100, 100, 228]  # 0 + round(200 * 127 / 255), 128 + 100
     assert out[0, 0].tolist() == [200, 200, 200]
+
+
+@pytest.mark.parametrize("opacity", [1.0, 0.4])
+def test_sparse_layers_composite_exactly_as_the_full_formula(opacity):
+    """Compositing is computed only in the box of the layer's non-zero pixels; the result is the
+    full-frame formula's, bit for bit (also for colour without alpha and for an empty layer)."""
+    from mcflow.render.composite import _over, _weight, over, over_layers
+
+    rng = np.random.default_rng(3)
+    frame = rng.integers(0, 256, (60, 80, 3), dtype=np.uint8)
+    layer = np.zeros((60, 80, 4), np.uint8)
+    layer[10:20, 30:50] = rng.integers(0, 256, (10, 20, 4), dtype=np.uint8)
+    layer[45, 5] = (40, 0, 0, 0)   # colour with no alpha (additive): must still be added
+    w = _weight(opacity)
+    assert np.array_equal(over(layer, frame, opacity), _over(layer, frame, w))
+    bottom = rng.integers(0, 256, (60, 80, 4), dtype=np.uint8)
+    assert np.array_equal(over_layers(bottom, layer, opacity), _over(layer, bottom, w))
+    empty = np.zeros_like(layer)
+    assert np.array_equal(over(empty, frame, opacity), frame)
