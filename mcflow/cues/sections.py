@@ -233,10 +233,14 @@ def segment_trails(
     *,
     tolerance: float = 1.0,
     min_speed: float = 0.5,
-    min_frames: int = 4,
+    min_frames: int = 3,
     samples: int = 64,
+    progress=None,
 ) -> SectionSet:
     """Smooth sections of every trail of a clip (see :func:`smooth_sections` for the parameters).
+
+    ``progress``: optional ``progress(total) -> bar`` with ``bar.update(n)`` and ``bar.close()``,
+    advanced once per trail.
 
     Returns
     -------
@@ -245,10 +249,15 @@ def segment_trails(
         ``frames`` is copied from ``trails``.
     """
     sections: list[SmoothSection] = []
+    bar = progress(len(trails.trails)) if progress is not None else None
     for k, trail in enumerate(trails.trails):
         sections.extend(
             smooth_sections(
                 trail, k, tolerance=tolerance, min_speed=min_speed, min_frames=min_frames, samples=samples
             )
         )
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
     return SectionSet(frames=trails.frames, sections=tuple(sections))

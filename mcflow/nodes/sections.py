@@ -4,17 +4,18 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from ..engine.node import node
+from ..engine.node import Progress, node
 from ..engine.types import Range
 
 
 @node()
 def sections(trails, *, tolerance: Annotated[float, Range(0.05, 100)] = 1.0, min_speed: float = 0.5,
-             min_frames: Annotated[int, Range(2, 10000)] = 3) -> Any:
+             min_frames: Annotated[int, Range(2, 10000)] = 3, progress: Progress) -> Any:
     """Sections end where no conic fits within `tolerance` px RMS or the speed drops below `min_speed` px/frame."""
     from ..cues.model import TrailSet
     from ..cues.sections import segment_trails
 
     if not isinstance(trails, TrailSet):
         raise ValueError("sections needs the output of a `trails` node")
-    return segment_trails(trails, tolerance=tolerance, min_speed=min_speed, min_frames=min_frames)
+    return segment_trails(trails, tolerance=tolerance, min_speed=min_speed, min_frames=min_frames,
+                          progress=progress)
