@@ -41,7 +41,10 @@ class SpecError(ValueError):
         if line is not None:
             where += f":{line}"
         who = f" node '{node}':" if node else ""
-        super().__init__(f"{where}:{who} {message}")
+        if file == "--set" and line is None and not node and message.startswith("--set "):
+            super().__init__(message)   # the message already names the override
+        else:
+            super().__init__(f"{where}:{who} {message}")
         self.file, self.line, self.node = file, line, node
 
 
@@ -313,6 +316,10 @@ def _style(raw: Any, sets: list, nodes: dict, ops: dict, file: str, lines: dict,
         if not isinstance(raw, str) or not raw:
             raise SpecError(f"--set {item}: expected style=PRESET (a preset name or a style YAML file)", "--set")
         sets = [s for s in sets if s[0]]
+        try:
+            load_style(raw, relative_to=Path.cwd())
+        except stylelib.StyleError as e:
+            raise SpecError(f"--set {item}: {e}", "--set") from None
     try:
         if raw is None:
             style: dict = {}
