@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from mcflow.cues.conics import curve_between, fit_ellipse, fit_parabola, project
+from mcflow.cues.conics import fit_ellipse, fit_parabola
+from mcflow.cues.curves import curve_between, project
 from mcflow.cues.model import SectionSet, SmoothSection, Trail, TrailSet
 
 _DOF = {"parabola": 4, "ellipse": 5}

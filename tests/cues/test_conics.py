@@ -8,14 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
-from mcflow.cues.conics import (
-    curve_between,
-    ellipse_distance,
-    fit_ellipse,
-    fit_parabola,
-    parabola_distance,
-    project,
-)
+from mcflow.cues.conics import ellipse_distance, fit_ellipse, fit_parabola, parabola_distance
+from mcflow.cues.curves import curve_between, project
 
 
 def ellipse_at(params, th):
