@@ -54,9 +54,10 @@ def edge_at(ft: FeatureTrack, tau: float, spacing: float = 3.0):
     return feature_edge(sub, 1, spacing=spacing)
 
 
-def _behind(points: np.ndarray, centre: np.ndarray, last_two: np.ndarray) -> np.ndarray:
-    """(N,) bool: points not ahead of ``centre`` along the motion ``last_two[1] - last_two[0]``."""
-    v = last_two[1] - last_two[0]
+def _behind(points: np.ndarray, last_two: np.ndarray) -> np.ndarray:
+    """(N,) bool: points not ahead of ``last_two[1]`` (the centroid now) along the motion from
+    ``last_two[0]`` (the centroid a frame ago)."""
+    centre, v = last_two[1], last_two[1] - last_two[0]
     speed = float(np.linalg.norm(v))
     if speed < 0.5:
         return np.ones(len(points), bool)
@@ -79,20 +80,21 @@ def frame_cues(select: Selection, tracks, t: int, style: dict, opacity: float = 
     st, gh, ec = style["streak"], style["ghost"], style["echo"]
     discs: dict[str, list] = {}
     start: dict[str, float] = {}
-    velocity = {name: ft.centroid_at(min(t, len(ft) - 1)) - ft.centroid_at(min(max(t - 1, 0), len(ft) - 1))
-                for name, ft in tracks.features.items()}
+    # each feature's centroid at t - 1 and t (compensated): the motion its cues must trail
+    moved = {name: np.stack([ft.centroid_at(min(max(t - 1, 0), len(ft) - 1)), ft.centroid_at(min(t, len(ft) - 1))])
+             for name, ft in tracks.features.items()}
     for i, sec in zip(select.index, select.sections):
         win = streak_window(sec, t, st["duration"])
-        if win is None or sec.feature not in tracks.features or not moving_along(sec, t, velocity[sec.feature]):
+        if win is None or sec.feature not in tracks.features:
+            continue
+        pair = moved[sec.feature]
+        if not moving_along(sec, t, pair[1] - pair[0]):
             continue
         start[sec.feature] = min(start.get(sec.feature, np.inf), win[0])
-        ft = tracks.features[sec.feature]
         c, r, a = streak_discs(sec, t, st, to_image, seed=i)
         # Cues trail the feature: at a sudden turn (a bounce) the head of a section can sit on the
         # feature's leading side for a frame; the discs there are dropped.
-        keep = _behind(c, apply(to_image, ft.centroid_at(min(t, len(ft) - 1))[None])[0],
-                       apply(to_image, np.stack([ft.centroid_at(min(max(t - 1, 0), len(ft) - 1)),
-                                                 ft.centroid_at(min(t, len(ft) - 1))]))) 
+        keep = _behind(c, apply(to_image, pair))
         discs.setdefault(sec.feature, []).append((c[keep], r[keep], a[keep]))
     depth = dict(tracks.depth or {})
     out = []
