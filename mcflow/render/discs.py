@@ -175,7 +175,39 @@ class _DiscBatch:
         self.stream.release()
 
 
-class DiscRenderer:
+class _LayerOwner:
+    """What `DiscRenderer` and `mcflow.render.lines.CueLayer` share: one `_Target` and the draw
+    batches that feed it, released together (once), usable as a context manager."""
+
+    def __init__(self, width: int, height: int, samples: int, ctx: moderngl.Context | None, owner: str):
+        self.ctx = ctx if ctx is not None else get_context()
+        self._target = _Target(self.ctx, width, height, samples, owner)
+        self.width, self.height, self.samples = self._target.width, self._target.height, self._target.samples
+        self._discs = _DiscBatch(self.ctx)
+        self._batches: list = [self._discs]
+        self._released = False
+
+    def _check(self) -> None:
+        if self._released:
+            raise RuntimeError(f"{type(self).__name__} used after release()")
+
+    def release(self) -> None:
+        """Free the GL objects; the object cannot be used afterwards. Safe to call twice."""
+        if self._released:
+            return
+        for batch in self._batches:
+            batch.release()
+        self._target.release()
+        self._released = True
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+class DiscRenderer(_LayerOwner):
     """Draws batches of anti-aliased translucent discs into a premultiplied RGBA layer.
 
     GL objects (framebuffer, instance buffer) live as long as the renderer and
@@ -196,11 +228,7 @@ class DiscRenderer:
     """
 
     def __init__(self, width: int, height: int, samples: int = 0, *, ctx: moderngl.Context | None = None):
-        self.ctx = ctx if ctx is not None else get_context()
-        self._target = _Target(self.ctx, width, height, samples, "disc renderer")
-        self.width, self.height, self.samples = self._target.width, self._target.height, self._target.samples
-        self._discs = _DiscBatch(self.ctx)
-        self._released = False
+        super().__init__(width, height, samples, ctx, "disc renderer")
 
     def render(
         self,
@@ -233,8 +261,7 @@ class DiscRenderer:
         (H, W, 4) uint8
             Premultiplied RGBA layer, row 0 = top of the image (``out`` if given).
         """
-        if self._released:
-            raise RuntimeError("DiscRenderer used after release()")
+        self._check()
         centers, radii, colors = _as_inputs(centers, radii, colors)
         out = self._target.check_out(out)
         if clear:
@@ -244,19 +271,6 @@ class DiscRenderer:
         check_gl_error(f"drawing {centers.shape[0]} discs", self.ctx)
         return out
 
-    def release(self) -> None:
-        """Free the GL objects; the renderer cannot be used afterwards. Safe to call twice."""
-        if self._released:
-            return
-        self._discs.release()
-        self._target.release()
-        self._released = True
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
 
 
 def render_discs(

@@ -18,14 +18,13 @@ top-left, pixel (column j, row i) centred at (j, i).
 
 from __future__ import annotations
 
-from typing import Self
 
 import moderngl
 import numpy as np
 
-from .context import check_gl_error, get_context
+from .context import check_gl_error
 from .discs import _as_inputs as _as_disc_inputs
-from .discs import _DiscBatch, _InstanceStream, _Target
+from .discs import _InstanceStream, _LayerOwner, _Target
 from .programs import load_program
 
 # prev, p0, p1, next (2 each), colour at p0 and p1 (4 each), widths at prev, p0, p1, next
@@ -168,7 +167,7 @@ class _LineBatch:
         self.stream.release()
 
 
-class CueLayer:
+class CueLayer(_LayerOwner):
     """One premultiplied RGBA framebuffer that discs and lines are drawn into, in call order.
 
     Every draw blends with premultiplied "over" (``glBlendFunc(ONE, ONE_MINUS_SRC_ALPHA)``)
@@ -188,16 +187,9 @@ class CueLayer:
     """
 
     def __init__(self, width: int, height: int, *, samples: int = 0, ctx: moderngl.Context | None = None):
-        self.ctx = ctx if ctx is not None else get_context()
-        self._target = _Target(self.ctx, width, height, samples, "cue layer")
-        self.width, self.height, self.samples = self._target.width, self._target.height, self._target.samples
-        self._discs = _DiscBatch(self.ctx)
+        super().__init__(width, height, samples, ctx, "cue layer")
         self._lines = _LineBatch(self.ctx)
-        self._released = False
-
-    def _check(self) -> None:
-        if self._released:
-            raise RuntimeError("CueLayer used after release()")
+        self._batches.append(self._lines)
 
     def clear(self) -> None:
         """Make the whole layer transparent."""
@@ -263,21 +255,6 @@ class CueLayer:
         self._target.read(out)
         check_gl_error("reading the cue layer back", self.ctx)
         return out
-
-    def release(self) -> None:
-        """Free the GL objects; the layer cannot be used afterwards. Safe to call twice."""
-        if self._released:
-            return
-        self._discs.release()
-        self._lines.release()
-        self._target.release()
-        self._released = True
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
 
 
 def render_lines(points, colors, widths, offsets, width: int, height: int, closed=None) -> np.ndarray:
