@@ -311,18 +311,18 @@ def _style(raw: Any, sets: list, nodes: dict, ops: dict, file: str, lines: dict,
     base_dir = (path or Path(file)).absolute().parent
     line = lines.get(("style",), 1)
     presets = [(v, item) for parts, v, item in sets if not parts]
-    if presets:   # --set style=PRESET replaces the graph's style; later style.S.P=V edit it
-        raw, item = presets[-1]
-        if not isinstance(raw, str) or not raw:
-            raise SpecError(f"--set {item}: expected style=PRESET (a preset name or a style YAML file)", "--set")
-        sets = [s for s in sets if s[0]]
-        try:
-            load_style(raw, relative_to=Path.cwd())
-        except stylelib.StyleError as e:
-            raise SpecError(f"--set {item}: {e}", "--set") from None
+    sets = [s for s in sets if s[0]]
     try:
-        if raw is None:
-            style: dict = {}
+        if presets:   # --set style=PRESET replaces the graph's style (a file: relative to the cwd)
+            raw, item = presets[-1]
+            if not isinstance(raw, str) or not raw:
+                raise SpecError(f"--set {item}: expected style=PRESET (a preset name or a style YAML file)", "--set")
+            try:
+                style: dict = load_style(raw, relative_to=Path.cwd())
+            except stylelib.StyleError as e:
+                raise SpecError(f"--set {item}: {e}", "--set") from None
+        elif raw is None:
+            style = {}
         elif isinstance(raw, str):
             style = load_style(raw, relative_to=base_dir)
         elif isinstance(raw, dict):

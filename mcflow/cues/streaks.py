@@ -74,10 +74,7 @@ def streak_discs(section: SmoothSection, t: int, style: dict, to_image: np.ndarr
             freq, phase = rng.uniform(0.5, 2.0), rng.uniform(0.0, 2 * np.pi)
             parts.insert(0, _sweep(section, t + 0.5 * jitter * dt, duration, style, to_image,
                                    jitter * off, 0.5 * jitter, 0.6, freq, phase))
-    c = np.concatenate([p[0] for p in parts]) if parts else np.zeros((0, 2), np.float32)
-    r = np.concatenate([p[1] for p in parts]) if parts else np.zeros(0, np.float32)
-    a = np.concatenate([p[2] for p in parts]) if parts else np.zeros((0, 4), np.float32)
-    return c, r, a
+    return tuple(np.concatenate([p[k] for p in parts]) for k in range(3))
 
 
 def _sweep(section, t, duration, style, to_image, offset, wobble, weight, freq, phase):
