@@ -21,13 +21,13 @@ import contextlib
 import fcntl
 import json
 import os
-import sys
 import time
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator
 
+from ..log import warn
 from .hashing import hash_bytes, hash_file, hash_path, hash_struct
 
 RECORD_VERSION = 1
@@ -294,7 +294,3 @@ def _rmtree(path: Path) -> None:
 
     shutil.rmtree(path, ignore_errors=True)
 
-
-def warn(message: str) -> None:
-    """Print a one-line warning to stderr (the CLI's only channel for them)."""
-    print(f"mcflow: warning: {message}", file=sys.stderr)
