@@ -5,7 +5,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from . import __version__
@@ -32,11 +34,34 @@ def _size(text: str) -> int:
     units = {"k": 1 << 10, "m": 1 << 20, "g": 1 << 30, "t": 1 << 40}
     t = text.strip().lower().removesuffix("b").removesuffix("i")
     try:
-        if t and t[-1] in units:
-            return int(float(t[:-1]) * units[t[-1]])
-        return int(t)
+        n = float(t[:-1]) * units[t[-1]] if t and t[-1] in units else float(t)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a size: {text!r} (use e.g. 500M or 2G)") from None
+    if not 0 < n < float(1 << 62):
+        raise argparse.ArgumentTypeError(f"size {text!r}: give a size above 0 (e.g. 500M or 2G)")
+    return int(n)
+
+
+def _positive(kind, what: str, hi=None):
+    def parse(text: str):
+        try:
+            v = kind(text)
+        except (ValueError, argparse.ArgumentTypeError):
+            raise argparse.ArgumentTypeError(f"not {what}: {text!r}") from None
+        if not v > 0 or v != v or v == float("inf") or (hi is not None and v > hi):
+            raise argparse.ArgumentTypeError(f"{text!r}: give {what} above 0" + (f" and at most {hi}" if hi else ""))
+        return v
+    return parse
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if not 0 <= v < 2**31:
+        raise argparse.ArgumentTypeError(f"seed {v}: give 0..{2**31 - 1}")
+    return v
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -63,11 +88,13 @@ def _parser() -> argparse.ArgumentParser:
         return c
 
     r = graph_cmd("run", "run a graph, reusing everything cached")
-    r.add_argument("-o", "--output", metavar="OUT", help="output path of the graph's writer node")
+    r.add_argument("-o", "--output", metavar="[NODE=]OUT",
+                   help="output path of the graph's writer node (NODE=OUT when it has several)")
     r.add_argument("--report", metavar="PATH", help="write a JSON report of what ran")
     r.add_argument("--executor", choices=("serial", "thread", "process"), default="serial",
                    help="how per-frame work runs (default serial)")
-    r.add_argument("-j", "--jobs", type=int, default=os.cpu_count() or 1, help="workers for thread/process")
+    r.add_argument("-j", "--jobs", type=_positive(int, "a whole number", 256), default=os.cpu_count() or 1,
+                   help="workers for thread/process (1..256)")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     graph_cmd("explain", "say which nodes (and frames) would recompute and why, without running")
     g = graph_cmd("graph", "print the DAG; optionally draw it")
@@ -77,8 +104,9 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("-o", "--output", metavar="FILE", required=True, help="JSON file to write ('-' for stdout)")
     c = command("clean", help="remove cache entries", description="Remove cache entries: everything by "
                        "default, or only old ones, or least recently used down to a size.")
-    c.add_argument("--older-than", type=float, metavar="DAYS", help="remove entries unused for DAYS days")
-    c.add_argument("--max-size", type=_size, metavar="SIZE", help="shrink the cache to SIZE (e.g. 500M, 2G)")
+    c.add_argument("--older-than", type=_positive(float, "a number of days"), metavar="DAYS",
+                   help="remove entries unused for DAYS days (> 0)")
+    c.add_argument("--max-size", type=_size, metavar="SIZE", help="shrink the cache to SIZE (e.g. 500M, 2G; > 0)")
     command("cache", help="show the cache's size and entry count", description="Show the cache's size "
                    "and entry count.")
     command("ops", help="list the ops and their params", description="List the ops and their params.")
@@ -89,12 +117,12 @@ def _parser() -> argparse.ArgumentParser:
     y.add_argument("-o", "--output", default="clip.mp4", help="video file, or a folder for PNG frames")
     y.add_argument("--outlines", default="outlines.json", help="outlines JSON to write")
     y.add_argument("--truth", default=None, help="ground-truth JSON to write (optional)")
-    y.add_argument("--frames", type=int, default=90)
+    y.add_argument("--frames", type=_positive(int, "a whole number of frames", 100000), default=90)
     y.add_argument("--size", default="640x360", help="WIDTHxHEIGHT")
     y.add_argument("--camera", choices=("static", "pan", "panzoom"), default="static")
     y.add_argument("--lighting", type=float, default=0.0, help="lighting ramp amplitude (0.3 = 30 %%)")
     y.add_argument("--noise", type=float, default=0.0, help="sensor noise sigma, 8-bit levels")
-    y.add_argument("--seed", type=int, default=0)
+    y.add_argument("--seed", type=_seed, default=0)
     st = command("styles", help="list the style presets (and render a thumbnail of each)",
                  description="List the style presets in styles/ with what each does. --thumbnails DIR renders "
                              "each augmentation preset on the demo scene into DIR/NAME.png.")
@@ -106,18 +134,30 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+class Terminated(BaseException):
+    """SIGTERM arrived: unwind like Ctrl-C (workers stopped, temporaries removed), exit 143."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if not args.command:
         _parser().print_help()
         return USER_ERROR
+    from .engine.outputs import OutputError
     from .engine.run import RunError
+    from .engine.store import NotACache
     from .spec import SpecError
     from .style import StyleError
 
+    on_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if on_main_thread else None
     try:
         return _dispatch(args)
-    except (SpecError, RunError, StyleError, UserError) as e:
+    except (SpecError, RunError, StyleError, UserError, NotACache, OutputError) as e:
         if args.debug:
             raise
         print(f"mcflow: error: {e}", file=sys.stderr)
@@ -125,12 +165,18 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("mcflow: interrupted; everything finished so far is cached", file=sys.stderr)
         return 130
+    except Terminated:
+        print("mcflow: terminated; everything finished so far is cached", file=sys.stderr)
+        return 143
     except Exception as e:  # an mcflow bug or a system problem: say so, briefly
         if args.debug:
             raise
         print(f"mcflow: internal error: {type(e).__name__}: {e} (rerun with --debug for a traceback)",
               file=sys.stderr)
         return 1
+    finally:
+        if on_main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def _store(args):
@@ -146,18 +192,40 @@ def _load(args, extra_sets: list[str] | None = None):
 
 
 def _output_set(graph_path: Path, out: str | None) -> list[str]:
-    """``-o OUT`` becomes ``--set WRITER.path=OUT`` for the graph's writer node."""
+    """``-o OUT`` becomes ``--set WRITER.path=OUT`` for the graph's one writer node; with several
+    writers it must name one (``-o NODE=OUT``)."""
     if not out:
         return []
     from .spec import load_graph
 
     graph = load_graph(graph_path)
-    sinks = [n for n in graph.order if graph.op(n).sink]
-    pick = "write" if "write" in sinks else sinks[0] if len(sinks) == 1 else None
-    if pick is None:
-        raise UserError(f"{graph_path}: -o needs exactly one writer node (or one named 'write'); "
-                        f"found {', '.join(sinks) or 'none'}; use --set NODE.path=... instead")
-    return [f"{pick}.path={json.dumps(str(out))}"]
+    sinks = [n for n in graph.order if graph.op(n).sink and "path" in graph.op(n).params]
+    node, sep, path = out.partition("=")
+    if sep and node in graph.nodes:
+        if node not in sinks:
+            raise UserError(f"-o {out}: node '{node}' writes no file; writers: {', '.join(sinks) or 'none'}")
+        return [f"{node}.path={json.dumps(path)}"]
+    if len(sinks) != 1:
+        raise UserError(f"{graph_path}: -o needs NODE=PATH here: the graph has "
+                        f"{len(sinks) or 'no'} writer nodes{': ' + ', '.join(sinks) if sinks else ''}")
+    return [f"{sinks[0]}.path={json.dumps(out)}"]
+
+
+def _place(path: str, who: str):
+    from .engine.outputs import Place
+
+    return Place(Path(path).absolute(), who)
+
+
+def _write_owned(store, path: str, text: str) -> None:
+    """Write a file the CLI makes (report, export, outlines) atomically, and record it as mcflow's."""
+    from .atomic import write_text
+
+    try:
+        write_text(path, text)
+    except OSError as e:
+        raise UserError(f"cannot write {path}: {e.strerror or e}") from None
+    store.put_output(path, store.file_hash(path))
 
 
 def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
@@ -180,20 +248,27 @@ def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
         return 0
     if cmd == "graph":
         from .engine.draw import as_text, write_picture
+        from .engine.run import Runner
 
         graph = _load(args)
         print(as_text(graph))
         if args.output:
+            store = _store(args)
+            runner = Runner(graph, store)
+            runner.check_paths([], [_place(args.output, "-o")])
             try:
-                print(f"wrote {write_picture(graph, args.output)}")
+                path = write_picture(graph, args.output)
             except ValueError as e:
                 raise UserError(str(e)) from None
+            store.put_output(path, store.file_hash(path))
+            print(f"wrote {path}")
         return 0
     if cmd == "export":
         return _export(args)
     if cmd == "clean":
-        res = _store(args).clean(older_than_days=args.older_than, max_bytes=args.max_size)
-        print(f"removed {res['removed_records']} entries, {res['removed_bytes'] / 1e6:.1f} MB")
+        store = _store(args)
+        res = store.clean(older_than_days=args.older_than, max_bytes=args.max_size)
+        print(f"{store.root}: removed {res['removed_records']} entries, {res['removed_bytes'] / 1e6:.1f} MB")
         return 0
     if cmd == "cache":
         st = _store(args).stats()
@@ -237,13 +312,17 @@ def _run(args) -> int:
 
     sets = _output_set(_graph_path(args.graph), getattr(args, "output", None))
     graph = _load(args, sets)
+    store = _store(args)
+    also = [_place(args.report, "--report")] if args.report else []
     executor = make_executor(args.executor, args.jobs)
     try:
-        report = Runner(graph, _store(args), executor, progress=not args.quiet and sys.stderr.isatty()).run()
-    finally:
-        executor.close()
+        report = Runner(graph, store, executor, progress=not args.quiet and sys.stderr.isatty()).run(also_writes=also)
+    except BaseException:
+        executor.close(cancel=True)   # Ctrl-C, SIGTERM, an error: stop the workers now
+        raise
+    executor.close()
     if args.report:
-        Path(args.report).write_text(json.dumps(report.to_json(), indent=2) + "\n", encoding="utf-8")
+        _write_owned(store, args.report, json.dumps(report.to_json(), indent=2) + "\n")
     done = report.computed()
     total = sum(r.seconds for r in report.nodes.values())
     print(f"{graph.path.name}: {len(done)} of {len(report.nodes)} nodes computed"
@@ -260,13 +339,17 @@ def _export(args) -> int:
         from .spec import _suggest
 
         raise UserError(f"{args.graph}: no node '{args.node}'{_suggest(args.node, graph.nodes)}")
-    runner = Runner(graph, _store(args))
-    runner.run([args.node])
-    text = json.dumps(to_jsonable(runner.value(args.node)), indent=1, allow_nan=False)
+    store = _store(args)
+    runner = Runner(graph, store)
+    runner.run([args.node], also_writes=[] if args.output == "-" else [_place(args.output, "export -o")])
+    try:
+        text = json.dumps(to_jsonable(runner.value(args.node)), indent=1, allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise UserError(f"node '{args.node}' ({graph.nodes[args.node].op}) has no JSON form: {e}") from None
     if args.output == "-":
         print(text)
     else:
-        Path(args.output).write_text(text + "\n", encoding="utf-8")
+        _write_owned(store, args.output, text + "\n")
     return 0
 
 
@@ -277,10 +360,20 @@ def _synth(args) -> int:
     from .io import VideoInfo, write_video
     from .synth import make_scene
 
+    from .engine.outputs import check_outputs
+
     try:
         w, h = (int(x) for x in args.size.lower().split("x"))
     except ValueError:
         raise UserError(f"--size {args.size!r}: expected WIDTHxHEIGHT, e.g. 640x360") from None
+    if not (16 <= w <= 4096 and 16 <= h <= 4096):
+        raise UserError(f"--size {args.size}: width and height must be 16..4096")
+    if not (0 <= args.lighting <= 1 and 0 <= args.noise <= 64):
+        raise UserError("--lighting must be 0..1 and --noise 0..64")
+    store = _store(args)
+    outs = [_place(args.output, "-o"), _place(args.outlines, "--outlines")]
+    outs += [_place(args.truth, "--truth")] if args.truth else []
+    check_outputs(outs, [], cache=store.root, wrote=store.wrote)
     try:
         scene = make_scene(args.scene, width=w, height=h, frames=args.frames, seed=args.seed, camera=args.camera,
                            lighting=args.lighting, noise=args.noise)
@@ -288,11 +381,15 @@ def _synth(args) -> int:
         raise UserError(str(e)) from None
     fps = Fraction(scene.fps).limit_denominator(1001)
     info = VideoInfo(width=w, height=h, frames=len(scene), fps=fps, time_base=1 / fps)
-    n = write_video(args.output, (scene.frame(t) for t in range(len(scene))), info)
+    try:
+        n = write_video(args.output, (scene.frame(t) for t in range(len(scene))), info)
+    except (ValueError, OSError) as e:
+        raise UserError(str(e)) from None
+    store.put_output(args.output, store.file_hash(args.output))
     feats = ",\n".join(f'    {json.dumps(k)}: {json.dumps(np_round(v))}' for k, v in scene.outlines.items())
-    Path(args.outlines).write_text(f'{{"frame": 0, "features": {{\n{feats}\n}}}}\n', encoding="utf-8")
+    _write_owned(store, args.outlines, f'{{"frame": 0, "features": {{\n{feats}\n}}}}\n')
     if args.truth:
-        Path(args.truth).write_text(json.dumps(to_jsonable(scene.truth), indent=1) + "\n", encoding="utf-8")
+        _write_owned(store, args.truth, json.dumps(to_jsonable(scene.truth), indent=1) + "\n")
     print(f"wrote {args.output} ({n} frames, {w}x{h}), {args.outlines}" + (f", {args.truth}" if args.truth else ""))
     return 0
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
+from ..atomic import write_bytes, write_text
 from ..spec import Graph
 
 BOX_W, BOX_H, GAP_X, GAP_Y, MARGIN = 150, 44, 60, 22, 20
@@ -87,15 +88,17 @@ def as_png(graph: Graph, path: Path) -> None:
             (tw, _), _ = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, scale, 1)
             cv2.putText(img, text, (x + (BOX_W - tw) // 2, y + dy), cv2.FONT_HERSHEY_SIMPLEX, scale,
                         (20, 20, 20), 1, cv2.LINE_AA)
-    if not cv2.imwrite(str(path), img):
-        raise OSError(f"cannot write {path}")
+    ok, buf = cv2.imencode(".png", img)
+    if not ok:
+        raise OSError(f"cannot encode {path}")
+    write_bytes(path, buf.tobytes())
 
 
 def write_picture(graph: Graph, path: str | Path) -> Path:
     """Write the DAG to ``path``: ``.svg`` or ``.png``."""
     p = Path(path)
     if p.suffix.lower() == ".svg":
-        p.write_text(as_svg(graph), encoding="utf-8")
+        write_text(p, as_svg(graph))
     elif p.suffix.lower() == ".png":
         as_png(graph, p)
     else:

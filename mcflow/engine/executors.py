@@ -7,6 +7,12 @@ for :class:`ProcessExecutor` (top-level functions, plain data).
 
 from __future__ import annotations
 
+import contextlib
+import os
+import signal
+import sys
+import threading
+import time
 from typing import Callable, Iterable, Iterator, Protocol
 
 
@@ -16,7 +22,7 @@ class Executor(Protocol):
 
     def map(self, fn: Callable, items: Iterable) -> Iterator: ...
 
-    def close(self) -> None: ...
+    def close(self, cancel: bool = False) -> None: ...
 
 
 class SerialExecutor:
@@ -29,7 +35,7 @@ class SerialExecutor:
         for item in items:
             yield fn(item)
 
-    def close(self) -> None:
+    def close(self, cancel: bool = False) -> None:
         pass
 
 
@@ -47,12 +53,18 @@ class ThreadExecutor:
     def map(self, fn, items):
         return self._pool.map(fn, items)
 
-    def close(self) -> None:
-        self._pool.shutdown()
+    def close(self, cancel: bool = False) -> None:
+        self._pool.shutdown(wait=not cancel, cancel_futures=cancel)
 
 
 class ProcessExecutor:
-    """A local process pool (spawned: each worker makes its own GL context)."""
+    """A local process pool (spawned: each worker makes its own GL context).
+
+    Workers live and die with this process: they ignore Ctrl-C (the parent decides), and each
+    exits on its own within a second of the parent's death, even by ``kill -9`` (a parent-death
+    signal where Linux offers one, and a watchdog thread everywhere), so nothing is left holding
+    the caller's pipes.  ``close(cancel=True)`` stops them at once.
+    """
 
     shares_process = False
 
@@ -61,17 +73,52 @@ class ProcessExecutor:
         import multiprocessing
 
         self.jobs = max(1, jobs)
-        self._pool = cf.ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context("spawn"))
+        self._pool = cf.ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context("spawn"),
+                                            initializer=_worker_start, initargs=(os.getpid(),))
 
     def map(self, fn, items):
         return self._pool.map(fn, items)
 
-    def close(self) -> None:
-        self._pool.shutdown(cancel_futures=True)
+    def close(self, cancel: bool = False) -> None:
+        if not cancel:
+            self._pool.shutdown(cancel_futures=True)
+            return
+        procs = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            with contextlib.suppress(Exception):
+                proc.terminate()
+        deadline = time.monotonic() + 1.0
+        for proc in procs:
+            with contextlib.suppress(Exception):
+                proc.join(max(0.0, deadline - time.monotonic()))
+                if proc.is_alive():
+                    proc.kill()
+
+
+def _worker_start(parent: int) -> None:
+    """Runs first in every worker process: die with the parent, leave Ctrl-C to it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(Exception):
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)   # PR_SET_PDEATHSIG
+    if os.getppid() != parent:   # the parent died before the death signal was armed
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), name="mcflow-parent-watch", daemon=True).start()
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(0.25)
+    os._exit(1)
 
 
 def make_executor(kind: str = "serial", jobs: int = 1) -> Executor:
-    """``serial`` | ``thread`` | ``process`` with ``jobs`` workers."""
+    """``serial`` | ``thread`` | ``process`` with ``jobs`` workers (1..256)."""
+    if not 1 <= jobs <= 256:
+        raise ValueError(f"jobs must be 1..256, got {jobs}")
     if kind == "serial" or jobs <= 1 and kind != "process":
         return SerialExecutor()
     if kind == "thread":

@@ -17,6 +17,8 @@ do with a parameter:
               ``update(n)``; never hashed.
 ``Style``     injected by the engine: the style sections named in ``style=``,
               validated, and for per-frame ops resolved at frame ``t``.
+``Checkpoint`` injected by the engine (whole-clip ops): ``get(name)`` / ``put(name,
+              value)`` keep finished parts, so a killed run resumes; never hashed.
 """
 
 from __future__ import annotations
@@ -53,6 +55,11 @@ class Style:
     """Annotation: the engine injects the op's style sections here."""
 
 
+class Checkpoint:
+    """Annotation: the engine injects a store of partial results (``get(name)``, ``put(name,
+    value)``) so a whole-clip op killed half-way resumes from its last finished part."""
+
+
 @dataclass(frozen=True)
 class Input:
     name: str
@@ -83,7 +90,7 @@ class Op:
     style: dict[str, dict[str, Any]] = field(default_factory=dict)
     shaders: tuple[str, ...] = ()
     version: int = 1
-    inject: dict[str, str] = field(default_factory=dict)  # param name -> "progress" | "style"
+    inject: dict[str, str] = field(default_factory=dict)  # param -> "progress" | "style" | "checkpoint"
 
     @property
     def module(self) -> str:
@@ -158,6 +165,8 @@ def _make_op(name, fn, per_frame, style, shaders, version) -> Op:
             inject[p.name] = "progress"
         elif ann is Style:
             inject[p.name] = "style"
+        elif ann is Checkpoint:
+            inject[p.name] = "checkpoint"
         else:
             params[p.name] = Param(p.name, ann, p.default)
     if style and "style" not in inject.values():

@@ -30,10 +30,11 @@ from .hashing import hash_struct
 from .node import Op, load_ops
 from .progress import ProgressFactory
 from .types import path_kind
-from .store import CorruptEntry, Record, Store, warn
-from .worker import FrameTask, compute_frames, load_value
+from ..log import collect, warn
+from .outputs import OutputError, Place, check_outputs
+from .store import CorruptEntry, NotACache, Record, Store
+from .worker import Checkpoints, FrameTask, compute_frames, load_value
 
-MAX_RESTARTS = 3
 CHUNK = 8
 
 
@@ -94,20 +95,58 @@ class Runner:
         set_active_store(store)
 
     # ------------------------------------------------------------------ public
-    def run(self, targets: list[str] | None = None) -> Report:
+    def run(self, targets: list[str] | None = None, *, also_writes: list[Place] = ()) -> Report:
+        """Compute ``targets`` (default: every node) and what they need.
+
+        Before anything runs, every output path of the nodes to run (and ``also_writes``: a
+        report, an export) is checked against every input and the cache (see
+        :mod:`mcflow.engine.outputs`).  A damaged cache entry is recomputed in the same run, with
+        one warning each; only an entry that is damaged again once rewritten (a failing disk)
+        stops the run.
+        """
         names = self._closure(targets)
         report = Report()
-        with self.store.lock(hash_struct(["mcflow.Lock/1", str(self.graph.path)])):
-            for attempt in range(MAX_RESTARTS + 1):
-                try:
-                    self._run_once(names, report)
-                    break
-                except CorruptEntry as e:
-                    if attempt == MAX_RESTARTS:
-                        raise RunError(f"{e}; the cache keeps failing its checks (disk problem?)") from None
-                    warn(f"{e}; recomputing it")
-            self._save_manifest(names)
+        try:
+            with self.store.using(), self.store.lock(hash_struct(["mcflow.Lock/1", str(self.graph.path)])):
+                self.check_paths(names, list(also_writes))
+                failed: set[str] = set()
+                while True:
+                    try:
+                        self._run_once(names, report)
+                        break
+                    except CorruptEntry as e:
+                        if e.digest in failed:
+                            raise RunError(f"{e} again after it was rewritten; the disk under "
+                                           f"{self.store.root} may be failing") from None
+                        failed.add(e.digest)
+                        warn(f"{e}; recomputing it")
+                self._save_manifest(names)
+        except (NotACache, OutputError) as e:
+            raise RunError(str(e)) from None
         return report
+
+    # ------------------------------------------------------------------ paths
+    def places(self, names: list[str]) -> tuple[list[Place], list[Place]]:
+        """(outputs, inputs): the paths the nodes ``names`` write, and every path the graph reads."""
+        outs, ins = [], [Place(self.graph.path, f"the graph file {self.graph.path.name}")]
+        for name, spec in self.graph.nodes.items():
+            op = self.op_of(name)
+            params = resolved_params(op, spec)
+            for k, p in op.params.items():
+                v = params.get(k)
+                kind = path_kind(p.annotation)
+                if kind and isinstance(v, str):
+                    place = Place(Path(v).absolute(), f"node '{name}' ({k}: {v})")
+                    if kind == "file":
+                        ins.append(place)
+                    elif name in names:
+                        outs.append(place)
+        ins += [Place(Path(f).absolute(), f"the style file {f}") for f in getattr(self.graph, "files", ())]
+        return outs, ins
+
+    def check_paths(self, names: list[str], also_writes: list[Place] = ()) -> None:
+        outs, ins = self.places(names)
+        check_outputs(outs + list(also_writes), ins, cache=self.store.root, wrote=self.store.wrote)
 
     def value(self, name: str) -> Any:
         """The output of node ``name`` (computed by a previous :meth:`run`)."""
@@ -141,7 +180,11 @@ class Runner:
                 if not p.exists():
                     raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
                                    f"param '{k}': file not found: {v} (relative paths start at {Path.cwd()})")
-                out[k] = {"path": str(p), "content": self.store.file_hash(p)}
+                try:
+                    out[k] = {"path": str(p), "content": self.store.file_hash(p)}
+                except (ValueError, OSError) as e:
+                    raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
+                                   f"param '{k}': {getattr(e, 'strerror', None) or e}: {v}") from None
             elif kind == "out" and isinstance(v, str):
                 out[k] = str(Path(v).absolute())
             else:
@@ -195,6 +238,8 @@ class Runner:
                 self._check_value(planned.record)
                 self.store.touch(planned.key)
                 self.data[name] = planned.record.data
+                for message in (planned.record.extra or {}).get("warnings", ()):
+                    warn(f"{message} (node '{name}', cached)")
                 if op.per_frame and rep.status == "cached":
                     rep.frames_cached = len(planned.frame_keys)
                 report.events.append(("cached", name))
@@ -226,21 +271,27 @@ class Runner:
     def _run_whole(self, name: str, op: Op, planned: Planned, rep: NodeReport, report: Report) -> None:
         args = self._inputs(name, op)
         kwargs = dict(planned.params)
+        checkpoints = Checkpoints(self.store, planned.key)
+        injected = {"style": planned.style, "progress": self.progress.bind(name), "checkpoint": checkpoints}
         for pname, what in op.inject.items():
-            kwargs[pname] = planned.style if what == "style" else self.progress.bind(name)
-        with _user_errors(name, op):
+            kwargs[pname] = injected[what]
+        with _user_errors(name, op), collect() as said:
             out = op.fn(*args, **kwargs)
         blob = encode(out)
         refs = tuple(tuple(r) for r in out.__mcflow_refs__()) if hasattr(out, "__mcflow_refs__") else ()
-        extra = None
+        extra = {"warnings": said} if said else None
         if op.sink:
             outs = {}
             for k, p in op.params.items():
                 if path_kind(p.annotation) == "out" and planned.params.get(k):
-                    outs[planned.params[k]] = self.store.file_hash(planned.params[k])
-            extra = {"outputs": outs}
+                    path = planned.params[k]
+                    if Path(path).exists():   # an optional picture may be left out by the op
+                        outs[path] = self.store.file_hash(path)
+                        self.store.put_output(path, outs[path])
+            extra = {**(extra or {}), "outputs": outs}
         data = self.store.put_blob(blob)
         self.store.put_record(Record(planned.key, data, "value", refs, extra))
+        checkpoints.clear()
         self.data[name] = data
         rep.status = "computed"
         report.events.append(("computed", name))

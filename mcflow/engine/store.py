@@ -2,10 +2,12 @@
 
 Layout of a store root (``./.mcflow`` by default)::
 
+    mcflow-cache.json    the marker: this folder is an mcflow cache (written first)
     cas/ab/abcdef...     blobs, named by the XXH3-128 of their bytes
     keys/12/1234...json  records: a node (or frame) key -> the blob it produced
     files/...json        memo of file content hashes by (path, size, mtime, inode)
     runs/<graph>.json    the last run of each graph, for ``mcflow explain``
+    outputs/...json      the files mcflow wrote outside the cache, with their content hashes
     locks/, tmp/
 
 Every write goes to ``tmp/``, is fsynced and renamed into place, so a kill at
@@ -13,6 +15,11 @@ any instant leaves either the old state or the new one.  Every blob read is
 checked against its name; a record carries its own checksum.  A corrupt
 entry raises :class:`CorruptEntry` (the engine recomputes it); it is never
 returned.
+
+The store only ever deletes what it can tell it made: names of its own patterns inside its
+own folders of a root that carries the marker.  A folder that holds anything else is never
+taken for a cache.  Runs hold the store's lock shared; ``clean`` holds it alone, so it never
+removes what a run in progress is writing or about to read.
 """
 
 from __future__ import annotations
@@ -21,6 +28,8 @@ import contextlib
 import fcntl
 import json
 import os
+import re
+import stat
 import time
 import uuid
 from dataclasses import dataclass
@@ -38,7 +47,10 @@ class CorruptEntry(Exception):
 
     def __init__(self, what: str, digest: str):
         super().__init__(f"cache entry {what} {digest[:12]} is corrupt")
-        self.digest = digest
+        self.what, self.digest = what, digest
+
+    def __reduce__(self):   # raised in a worker process, re-raised here
+        return type(self), (self.what, self.digest)
 
 
 @dataclass(frozen=True)
@@ -50,6 +62,18 @@ class Record:
     kind: str = "value"
     refs: tuple[tuple[str, int], ...] = ()
     extra: dict | None = None
+
+
+MARKER = "mcflow-cache.json"
+SUBDIRS = ("cas", "keys", "files", "runs", "outputs", "locks", "tmp")
+_HEX = re.compile(r"^[0-9a-f]{32}$")
+_HEX2 = re.compile(r"^[0-9a-f]{2}$")
+_JSON = re.compile(r"^[0-9a-f]{32}\.json$")
+_TMP = re.compile(r"^.+\.(\d+)\.[0-9a-f]{8}$")
+
+
+class NotACache(ValueError):
+    """A folder given as the cache holds things that are not an mcflow cache's."""
 
 
 def default_root() -> Path:
@@ -65,23 +89,59 @@ class Store:
         self.root = Path(root) if root is not None else default_root()
         self.root = self.root.absolute()
         self._made: set[Path] = set()
+        self._claimed = False
+
+    # -- the root ----------------------------------------------------------
+    def is_cache(self) -> bool:
+        """Whether the root is an mcflow cache: it has the marker, or holds nothing but the
+        folders an mcflow cache has (one made before the marker existed)."""
+        if (self.root / MARKER).is_file():
+            return True
+        try:
+            names = {p.name for p in self.root.iterdir()}
+        except (FileNotFoundError, NotADirectoryError):
+            return False
+        return bool(names) and names <= set(SUBDIRS) and all((self.root / n).is_dir() for n in names)
+
+    def claim(self) -> None:
+        """Make the root a cache (marker first), or refuse a folder that holds anything else."""
+        if self._claimed:
+            return
+        if self.root.exists() and not self.root.is_dir():
+            raise NotACache(f"cache {self.root} is a file, not a folder; give a new or empty folder with --cache")
+        if not (self.root / MARKER).is_file():
+            if self.root.is_dir() and any(self.root.iterdir()) and not self.is_cache():
+                raise NotACache(f"{self.root} is not an mcflow cache (it holds other files and no {MARKER}); "
+                                f"give a new or empty folder with --cache")
+            self.root.mkdir(parents=True, exist_ok=True)
+            body = json.dumps({"mcflow": "cache", "version": RECORD_VERSION}).encode()
+            tmp = self.root / f".{MARKER}.{os.getpid()}.{uuid.uuid4().hex[:8]}"
+            tmp.write_bytes(body)
+            os.replace(tmp, self.root / MARKER)
+        self._claimed = True
 
     # -- low level -------------------------------------------------------
     def _dir(self, *parts: str) -> Path:
         d = self.root.joinpath(*parts)
         if d not in self._made:
+            self.claim()
             d.mkdir(parents=True, exist_ok=True)
             self._made.add(d)
         return d
 
     def _atomic_write(self, path: Path, data: bytes) -> None:
         tmp = self._dir("tmp") / f"{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}"
-        with open(tmp, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        path.parent.mkdir(parents=True, exist_ok=True)
-        os.replace(tmp, path)
+        try:
+            with open(tmp, "wb") as f:
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+            path.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(tmp, path)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+            raise
 
     def blob_path(self, digest: str) -> Path:
         return self.root / "cas" / digest[:2] / digest
@@ -133,6 +193,10 @@ class Store:
         self._dir("keys", rec.key[:2])
         self._atomic_write(self._record_path(rec.key), json.dumps(body, sort_keys=True).encode())
 
+    def drop_record(self, key: str) -> None:
+        """Forget ``key`` (its blobs go at the next ``clean``)."""
+        self._discard(self._record_path(key))
+
     def get_record(self, key: str, *, verify_refs: bool = True) -> Record | None:
         """The record for ``key``, or None if absent, corrupt, or its blobs are gone.
 
@@ -175,11 +239,17 @@ class Store:
 
     # -- files ---------------------------------------------------------------
     def file_hash(self, path: str | os.PathLike) -> str:
-        """Content hash of a file or folder, memoised by (path, size, mtime, inode)."""
+        """Content hash of a file or folder, memoised by (path, size, mtime, inode).
+
+        Only regular files and folders are read: a FIFO, socket or device (``/dev/zero``) would
+        block or never end, so it raises :class:`ValueError`.
+        """
         p = Path(path).absolute()
-        if p.is_dir():
-            return hash_path(p, self.file_hash)
         st = p.stat()
+        if stat.S_ISDIR(st.st_mode):
+            return hash_path(p, self.file_hash)
+        if not stat.S_ISREG(st.st_mode):
+            raise ValueError(f"{p} is {_kind(st.st_mode)}, not a file or folder; mcflow reads regular files only")
         stamp = [str(p), st.st_size, st.st_mtime_ns, st.st_ino]
         memo = self.root / "files" / f"{hash_struct(str(p))}.json"
         try:
@@ -192,6 +262,25 @@ class Store:
         self._dir("files")
         self._atomic_write(memo, json.dumps({"stamp": stamp, "hash": digest}).encode())
         return digest
+
+    # -- what mcflow wrote outside the cache -------------------------------------
+    def _output_path(self, path: Path) -> Path:
+        return self.root / "outputs" / f"{hash_struct(['mcflow.Output/1', str(path)])}.json"
+
+    def put_output(self, path: str | os.PathLike, digest: str) -> None:
+        """Record that mcflow wrote ``path`` with content hash ``digest``."""
+        p = Path(path).absolute()
+        self._dir("outputs")
+        self._atomic_write(self._output_path(p), json.dumps({"path": str(p), "hash": digest}).encode())
+
+    def wrote(self, path: str | os.PathLike) -> bool:
+        """Whether ``path`` holds exactly what mcflow last wrote there (by this store's record)."""
+        p = Path(path).absolute()
+        try:
+            m = json.loads(self._output_path(p).read_bytes())
+            return m["path"] == str(p) and self.file_hash(p) == m["hash"]
+        except (OSError, ValueError, KeyError, TypeError):
+            return False
 
     # -- run manifests ---------------------------------------------------------
     def put_json(self, kind: str, name: str, obj: Any) -> None:
@@ -206,61 +295,101 @@ class Store:
 
     # -- locking -----------------------------------------------------------------
     @contextlib.contextmanager
-    def lock(self, name: str) -> Iterator[None]:
-        """Hold an exclusive lock named ``name`` (waits, saying so, if another run holds it)."""
+    def _flock(self, name: str, mode: int, waiting: str) -> Iterator[None]:
         path = self._dir("locks") / f"{name}.lock"
         with open(path, "a+") as f:
             try:
-                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                fcntl.flock(f, mode | fcntl.LOCK_NB)
             except BlockingIOError:
-                warn(f"waiting for another mcflow run that holds {path}")
-                fcntl.flock(f, fcntl.LOCK_EX)
+                warn(waiting.format(path=path))
+                fcntl.flock(f, mode)
             try:
                 yield
             finally:
                 fcntl.flock(f, fcntl.LOCK_UN)
 
+    def lock(self, name: str) -> contextlib.AbstractContextManager[None]:
+        """Hold an exclusive lock named ``name`` (waits, saying so, if another run holds it)."""
+        return self._flock(name, fcntl.LOCK_EX, "waiting for another mcflow run that holds {path}")
+
+    @contextlib.contextmanager
+    def using(self) -> Iterator[None]:
+        """Use the store (shared with other runs, never during a ``clean``); stale temporaries of
+        killed runs are removed on the way in."""
+        with self._flock("store", fcntl.LOCK_SH, "waiting for `mcflow clean` to finish ({path})"):
+            self._remove_stale_tmp()
+            yield
+
+    def _remove_stale_tmp(self) -> None:
+        from ..atomic import pid_alive
+
+        tmp = self.root / "tmp"
+        for p in _listdir(tmp):
+            m = _TMP.match(p.name)
+            if m and not pid_alive(int(m.group(1))):
+                self._discard(p)
+
     # -- maintenance -------------------------------------------------------------
     def records(self) -> Iterator[tuple[Path, dict]]:
-        keys = self.root / "keys"
-        if not keys.is_dir():
-            return
-        for path in keys.glob("*/*.json"):
-            try:
-                yield path, json.loads(path.read_bytes())
-            except (ValueError, FileNotFoundError):
-                yield path, {}
+        for sub in _listdir(self.root / "keys"):
+            if not _HEX2.match(sub.name):
+                continue
+            for path in _listdir(sub):
+                if not _JSON.match(path.name):
+                    continue
+                try:
+                    yield path, json.loads(path.read_bytes())
+                except (ValueError, OSError):
+                    yield path, {}
+
+    def _blobs(self) -> Iterator[Path]:
+        for sub in _listdir(self.root / "cas"):
+            if _HEX2.match(sub.name):
+                yield from (p for p in _listdir(sub) if _HEX.match(p.name) and p.name[:2] == sub.name)
 
     def stats(self) -> dict:
         """Size in bytes and counts of records and blobs."""
         size = blobs = 0
-        cas = self.root / "cas"
-        if cas.is_dir():
-            for p in cas.glob("*/*"):
-                blobs += 1
+        for p in self._blobs():
+            with contextlib.suppress(FileNotFoundError):
                 size += p.stat().st_size
+                blobs += 1
         nrec = sum(1 for _ in self.records())
         return {"root": str(self.root), "bytes": size, "records": nrec, "blobs": blobs}
 
     def clean(self, *, older_than_days: float | None = None, max_bytes: int | None = None) -> dict:
         """Remove entries.  No option: everything.  Otherwise records last used more than
         ``older_than_days`` ago, then the least recently used until the blobs fit ``max_bytes``;
-        blobs no longer referenced by any record are deleted."""
+        blobs no longer referenced by any record are deleted.
+
+        Waits for runs using the store to finish; deletes only names of the store's own
+        patterns (anything else found inside is left, with a warning); refuses a folder that
+        is not a cache (:class:`NotACache`).
+        """
+        if older_than_days is not None and not older_than_days > 0:
+            raise ValueError(f"older than {older_than_days} days: give a positive number of days")
+        if max_bytes is not None and max_bytes < 0:
+            raise ValueError(f"max size {max_bytes}: give a size of 0 bytes or more")
+        if not self.root.exists():
+            return {"removed_bytes": 0, "removed_records": 0, "foreign": []}
+        if not self.is_cache():
+            raise NotACache(f"{self.root} is not an mcflow cache (no {MARKER}); nothing was removed")
+        self.claim()
+        with self._flock("store", fcntl.LOCK_EX, "waiting for the mcflow runs using this cache to finish ({path})"):
+            return self._clean(older_than_days, max_bytes)
+
+    def _clean(self, older_than_days: float | None, max_bytes: int | None) -> dict:
         before = self.stats()
-        if older_than_days is None and max_bytes is None:
-            for sub in ("keys", "cas", "runs", "files", "tmp"):
-                _rmtree(self.root / sub)
-            self._made.clear()
-            return {"removed_bytes": before["bytes"], "removed_records": before["records"]}
+        everything = older_than_days is None and max_bytes is None
         recs = sorted(((p.stat().st_mtime, p, b) for p, b in self.records()), key=lambda x: x[0])
         now = time.time()
         keep = []
         for mtime, path, body in recs:
-            if older_than_days is not None and now - mtime > older_than_days * 86400:
+            if everything or older_than_days is not None and now - mtime > older_than_days * 86400:
                 self._discard(path)
             else:
                 keep.append((mtime, path, body))
-        sizes = self._blob_sizes()
+        sizes = {p.name: p.stat().st_size for p in self._blobs()}
         while True:
             live = _referenced(b for _, _, b in keep)
             total = sum(n for d, n in sizes.items() if d in live)
@@ -269,15 +398,75 @@ class Store:
             self._discard(keep.pop(0)[1])
         for d in set(sizes) - live:
             self._discard(self.blob_path(d))
-        _rmtree(self.root / "tmp")
-        self._made.discard(self.root / "tmp")
+        if everything:
+            for kind in ("runs", "files"):
+                for p in _listdir(self.root / kind):
+                    if _JSON.match(p.name):
+                        self._discard(p)
+        for p in _listdir(self.root / "tmp"):   # no run is in flight: every temporary is stale
+            if _TMP.match(p.name):
+                self._discard(p)
+        self._prune_outputs()
+        for sub in ("cas", "keys"):
+            for d in _listdir(self.root / sub):
+                if _HEX2.match(d.name):
+                    with contextlib.suppress(OSError):
+                        d.rmdir()   # only when empty
+        self._made.clear()
         after = self.stats()
+        foreign = self._foreign()
+        if foreign:
+            warn(f"left {len(foreign)} file(s) in the cache that mcflow did not make, e.g. {foreign[0]}")
         return {"removed_bytes": before["bytes"] - after["bytes"],
-                "removed_records": before["records"] - after["records"]}
+                "removed_records": before["records"] - after["records"], "foreign": foreign}
 
-    def _blob_sizes(self) -> dict[str, int]:
-        cas = self.root / "cas"
-        return {p.name: p.stat().st_size for p in cas.glob("*/*")} if cas.is_dir() else {}
+    def _prune_outputs(self) -> None:
+        # Entries about files that are gone or were changed since vouch for nothing.
+        for p in _listdir(self.root / "outputs"):
+            if not _JSON.match(p.name):
+                continue
+            try:
+                target = json.loads(p.read_bytes())["path"]
+            except (OSError, ValueError, KeyError, TypeError):
+                self._discard(p)
+                continue
+            if not self.wrote(target):
+                self._discard(p)
+
+    def _foreign(self) -> list[str]:
+        """Paths (relative to the root) inside the store's folders that no pattern of it names."""
+        out = []
+        names = {"cas": (_HEX2, _HEX), "keys": (_HEX2, _JSON)}
+        for sub in SUBDIRS:
+            for p in _listdir(self.root / sub):
+                if sub in names:
+                    ok = names[sub][0].match(p.name) and p.is_dir() and all(
+                        names[sub][1].match(q.name) for q in _listdir(p))
+                else:
+                    ok = (_TMP if sub == "tmp" else _LOCK if sub == "locks" else _JSON).match(p.name)
+                if not ok:
+                    out.append(str(p.relative_to(self.root)))
+        return sorted(out)
+
+
+_LOCK = re.compile(r"^[0-9a-z]+\.lock$")
+
+
+def _listdir(path: Path) -> list[Path]:
+    try:
+        return sorted(path.iterdir())
+    except (FileNotFoundError, NotADirectoryError):
+        return []
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    return "not a regular file"
 
 
 def _referenced(bodies) -> set[str]:
@@ -287,10 +476,3 @@ def _referenced(bodies) -> set[str]:
             live.add(b["data"])
         live.update(d for d, _ in b.get("refs", []))
     return live
-
-
-def _rmtree(path: Path) -> None:
-    import shutil
-
-    shutil.rmtree(path, ignore_errors=True)
-

@@ -75,3 +75,48 @@ def compute_frames(task: FrameTask) -> list[tuple[int, str, int]]:
         png = encode_frame(op.fn(t, *args, **kwargs))
         out.append((t, store.put_blob(png), len(png)))
     return out
+
+
+class Checkpoints:
+    """Partial results of one run of a whole-clip node, kept in the store under the node's key.
+
+    Injected into ops that declare a ``Checkpoint`` param.  An op saves what it finished with
+    ``put(name, value)`` (per feature, per chunk of frames) and asks ``get(name)`` first, so a
+    run killed half-way resumes where it was; the same key means the same inputs, params and
+    code, so a saved part is exactly what the op would compute again.  The engine drops the
+    records once the node's result is stored.
+    """
+
+    def __init__(self, store: Store, key: str):
+        self.store, self.key = store, key
+        self._names: set[str] = set()
+
+    def _key(self, name: str) -> str:
+        from .hashing import hash_struct
+
+        return hash_struct(["mcflow.Checkpoint/1", self.key, name])
+
+    def get(self, name: str, default: Any = None) -> Any:
+        from .store import CorruptEntry
+
+        self._names.add(name)
+        rec = self.store.get_record(self._key(name))
+        if rec is None:
+            return default
+        try:
+            return decode(self.store.get_blob(rec.data))
+        except CorruptEntry:
+            return default
+
+    def put(self, name: str, value: Any) -> None:
+        from .codec import encode
+        from .store import Record
+
+        self._names.add(name)
+        data = self.store.put_blob(encode(value))
+        self.store.put_record(Record(self._key(name), data, "checkpoint"))
+
+    def clear(self) -> None:
+        for name in self._names:
+            self.store.drop_record(self._key(name))
+        self._names.clear()

@@ -67,7 +67,7 @@ def test_egl_and_osmesa_give_the_same_demo_frames(tmp_path):
     layers = []
     for backend in ("egl", "osmesa"):
         r = Runner(load_graph(REPO / "graphs" / "demo.yaml", sets), Store(tmp_path / backend / ".mcflow"))
-        r.run()
+        r.run(["render"])   # all cached; and no writer runs in this process's working directory
         layers.append(r.value("render"))
     a, b = layers
     diff = max(int(np.abs(a.get(t).astype(int) - b.get(t).astype(int)).max()) for t in range(len(a)))
