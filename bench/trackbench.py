@@ -44,7 +44,10 @@ class Frames:
 def open_clip_frames(clip_dir: Path) -> Frames:
     from mcflow.io import open_frames
 
-    return Frames(open_frames(Path(clip_dir) / "frames"))
+    # The clip's meta.json gives the rate; DAVIS states none ("fps": null) and is usually taken as
+    # 24 fps (../shared/data/README.md). Tracking works in frames, so the rate only labels the clip.
+    meta = json.loads((Path(clip_dir) / "meta.json").read_text())
+    return Frames(open_frames(Path(clip_dir) / "frames", fps=meta.get("fps") or 24))
 
 
 def encode_scene(scene, path: Path, crf: int = 18) -> Path:

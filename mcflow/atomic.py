@@ -1,10 +1,11 @@
 """Files that appear whole or not at all, written beside their target under an owned temporary name.
 
 Every file mcflow writes outside its cache (videos, pictures, JSON) is first written to
-``.NAME.mcflow-tmp-PID-RANDOM.SUFFIX`` in the target's folder, fsynced and renamed over the
+``.NAME.mcflow-tmp-HOST-PID-RANDOM.SUFFIX`` in the target's folder, fsynced and renamed over the
 target, so a kill at any instant leaves the old file or the new one, never half of one.  The
-pid in the name says whose it is: :func:`remove_stale` deletes the temporaries of a target whose
-writer process is gone (a ``kill -9`` leaves them) and nothing else.  Pure: stdlib only.
+host and pid in the name say whose it is: :func:`remove_stale` deletes the temporaries of a
+target whose writer process on this host is gone (a ``kill -9`` leaves them) and nothing else.
+Pure: the standard library (and OpenCV to encode a picture).
 """
 
 from __future__ import annotations
@@ -12,20 +13,29 @@ from __future__ import annotations
 import contextlib
 import os
 import re
+import socket
 import uuid
 from pathlib import Path
 
 _TAG = "mcflow-tmp"
 
 
+def host_tag() -> str:
+    """This machine's name as it appears in temporary names (letters and digits)."""
+    # The host is part of the owner: on a shared folder, another machine's live writer has a pid
+    # that means nothing here.
+    return re.sub(r"[^A-Za-z0-9]", "", socket.gethostname())[:32] or "host"
+
+
 def temp_beside(target: str | os.PathLike) -> Path:
-    """A fresh temporary name in ``target``'s folder, owned by this process."""
+    """A fresh temporary name in ``target``'s folder, owned by this process on this host."""
     p = Path(target)
-    return p.with_name(f".{p.stem}.{_TAG}-{os.getpid()}-{uuid.uuid4().hex[:12]}{p.suffix}")
+    return p.with_name(f".{p.stem}.{_TAG}-{host_tag()}-{os.getpid()}-{uuid.uuid4().hex[:12]}{p.suffix}")
 
 
 def _pattern(target: Path) -> re.Pattern:
-    return re.compile(rf"^\.{re.escape(target.stem)}\.{_TAG}-(\d+)-[0-9a-f]{{12}}{re.escape(target.suffix)}$")
+    return re.compile(rf"^\.{re.escape(target.stem)}\.{_TAG}-([A-Za-z0-9]+)-(\d+)-[0-9a-f]{{12}}"
+                      rf"{re.escape(target.suffix)}$")
 
 
 def pid_alive(pid: int) -> bool:
@@ -57,8 +67,8 @@ def remove_stale(target: str | os.PathLike) -> list[Path]:
         return removed
     for q in entries:
         m = pat.match(q.name)
-        if not m or pid_alive(int(m.group(1))):
-            continue   # not one of ours, or its writer (this process included) is still at work
+        if not m or m.group(1) != host_tag() or pid_alive(int(m.group(2))):
+            continue   # not one of ours, another host's, or its writer (this process too) still at work
         with contextlib.suppress(OSError):
             if q.is_dir() and not q.is_symlink():
                 _remove_tree(q)

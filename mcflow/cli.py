@@ -134,6 +134,11 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _one_line(text: str) -> str:
+    """A message as one line: control characters (a newline in a file name, say) written escaped."""
+    return "".join(c if c.isprintable() or c == " " else repr(c)[1:-1] for c in text)
+
+
 class Terminated(BaseException):
     """SIGTERM arrived: unwind like Ctrl-C (workers stopped, temporaries removed), exit 143."""
 
@@ -160,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
     except (SpecError, RunError, StyleError, UserError, NotACache, OutputError) as e:
         if args.debug:
             raise
-        print(f"mcflow: error: {e}", file=sys.stderr)
+        print(f"mcflow: error: {_one_line(str(e))}", file=sys.stderr)
         return USER_ERROR
     except KeyboardInterrupt:
         print("mcflow: interrupted; everything finished so far is cached", file=sys.stderr)
@@ -171,8 +176,8 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as e:  # an mcflow bug or a system problem: say so, briefly
         if args.debug:
             raise
-        print(f"mcflow: internal error: {type(e).__name__}: {e} (rerun with --debug for a traceback)",
-              file=sys.stderr)
+        print(f"mcflow: internal error: {type(e).__name__}: {_one_line(str(e))} "
+              f"(rerun with --debug for a traceback)", file=sys.stderr)
         return 1
     finally:
         if on_main_thread:
@@ -212,9 +217,10 @@ def _output_set(graph_path: Path, out: str | None) -> list[str]:
 
 
 def _place(path: str, who: str):
+    """A file the command itself writes (a report, an export, outlines), for the output checks."""
     from .engine.outputs import Place
 
-    return Place(Path(path).absolute(), who)
+    return Place(Path(path).absolute(), who, folder=False)
 
 
 def _write_owned(store, path: str, text: str) -> None:

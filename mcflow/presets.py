@@ -1,17 +1,72 @@
 """Style presets: YAML files of style sections, found by name in ``styles/`` or by path.
 
 A preset may name another with ``base:``; it is deep-merged over it (cycles are errors).
-Errors carry the file and line.  Pure: stdlib and PyYAML only.
+Errors carry the file and line.  Files are read by :mod:`mcflow.safeyaml`.  ``styles/default.yaml``
+is the style schema (section -> param -> default); :data:`RANGES` bounds its numeric params, and
+is checked here on every file loaded (so an error names the style file's line) and again by
+:func:`mcflow.style.validate`.  Pure: stdlib and PyYAML only.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import yaml
-
+from mcflow.reads import note_read
 from mcflow.resources import data_dir
-from mcflow.style import StyleError, _check_value, _sections, _suggest, merge
+from mcflow.safeyaml import YamlError, line_of, load, read_text
+from mcflow.style import StyleError, _check_value, _sections, _suggest, check_range, is_keyframes, merge
+
+MAX_BASES = 32   # base: files one style may inherit through (the presets use 2)
+_UNIT = (0.0, 1.0)
+# Inclusive bounds of every numeric param of default.yaml (ints for integer params, floats for
+# numbers; a colour's bounds hold for each component). They keep the renderer bounded and sit
+# well outside what a style needs: the presets use a tenth of each span or less.
+RANGES: dict[str, dict[str, tuple]] = {
+    "streak": {
+        "width": (0.0, 256.0),        # px; a disc's quad is width^2 pixels of fill
+        "duration": (1, 1000),        # frames; streak_discs treats anything below 1 as 1
+        "color": _UNIT,
+        "opacity": _UNIT,
+        "size_decay": _UNIT,
+        "alpha_decay": _UNIT,
+        "spacing": (0.25, 100.0),     # px; streak_discs never spaces discs closer than 0.25
+        "secondary": (0, 16),         # each one is a whole extra sweep of discs
+        "jitter": (0.0, 100.0),       # px
+    },
+    "ghost": {
+        "interval": (1 / 64, 1000.0),  # frames; ghost_times never spaces lines closer than 1/64
+        "thickness": (0.0, 64.0),     # px
+        "opacity": _UNIT,
+        "decay": _UNIT,
+        "speed_threshold": _UNIT,
+        "color": _UNIT,
+    },
+    "echo": {
+        "count": (0, 64),             # each echo is a whole outline per frame
+        "interval": (1, 1000),        # frames
+        "opacity": _UNIT,
+        "decay": _UNIT,
+        "thickness": (0.0, 64.0),     # px
+        "color": _UNIT,
+    },
+    "select": {                       # weights of Eq. (3): non-negative, the presets use <= 10
+        "alpha": (0.0, 10000.0),
+        "beta": (0.0, 10000.0),
+        "gamma": (0.0, 10000.0),
+        "delta": (0.0, 10000.0),
+        "zeta": (0.0, 10000.0),
+        "w": (1.0, 200.0),            # px; the overlap lattice cuts each disc into max(8, w) lines
+        "lower_bound": (-1e6, 1e6),
+    },
+    "deform": {                       # read by the deformation stage (Sec. 4.2), still to land
+        "squash": (0.0, 10.0),
+        "v_min": (0.0, 1000.0),       # px/frame
+        "v_max": (0.0, 1000.0),       # px/frame
+        "extent": (0.0, 100.0),
+        "drag_mass": (0.0, 1000.0),   # px
+        "rigidity": (0.01, 100.0),    # an exponent > 0
+    },
+}
 
 
 def preset_names() -> list[str]:
@@ -27,34 +82,22 @@ def _find(ref: str, relative_to: Path | None) -> Path:
             raise StyleError(f"no style preset named {ref!r}{_suggest(ref, names)}; presets are: "
                              f"{', '.join(names)} (or give the path of a .yaml file)")
         return path
-    path = Path(ref).expanduser()
-    if not path.is_absolute() and relative_to is not None:
-        base = Path(relative_to)
-        path = (base.parent if base.is_file() else base) / path
-    if not path.is_file():
+    try:
+        path = Path(ref).expanduser()
+        if not path.is_absolute() and relative_to is not None:
+            base = Path(relative_to)
+            path = (base.parent if base.is_file() else base) / path
+        if path.is_dir():
+            raise StyleError(f"style file {str(path)!r} is a folder; give the path of a .yaml file")
+        found = path.is_file()
+    except (OSError, ValueError, RuntimeError) as e:   # NUL bytes, over-long names, ~nobody
+        raise StyleError(f"cannot use {ref[:80]!r} as a style file: {getattr(e, 'strerror', None) or e}") from None
+    if not found:
         hint = ""
         if Path(ref).stem in preset_names():
             hint = f"; for the preset write {Path(ref).stem!r} without folder or suffix"
         raise StyleError(f"style file {str(path)!r} not found{hint}")
     return path
-
-
-def _line_of(node, keys) -> int | None:
-    """1-based line of the YAML node reached through ``keys`` (mapping keys or list indices)."""
-    line = None
-    for key in keys:
-        if isinstance(node, yaml.MappingNode):
-            match = [(k, v) for k, v in node.value if k.value == str(key)]
-            if not match:
-                break
-            knode, node = match[-1]
-            line = knode.start_mark.line + 1
-        elif isinstance(node, yaml.SequenceNode) and isinstance(key, int) and key < len(node.value):
-            node = node.value[key]
-            line = node.start_mark.line + 1
-        else:
-            break
-    return line
 
 
 def _at(err: StyleError, file: Path, line: int | None) -> StyleError:
@@ -63,43 +106,47 @@ def _at(err: StyleError, file: Path, line: int | None) -> StyleError:
     return err
 
 
-def _read(path: Path) -> tuple[dict, yaml.Node | None]:
+def _read(path: Path) -> tuple[dict, dict]:
+    """(data, lines) of a style file; duplicated keys are errors (a style edit would be lost)."""
     try:
-        text = path.read_text(encoding="utf-8")
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
-    except OSError as e:
-        raise _at(StyleError(f"cannot read style file: {e.strerror}"), path, None) from None
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        problem = getattr(e, "problem", None) or str(e)
-        raise _at(StyleError(f"not valid YAML: {problem}"), path,
-                  mark.line + 1 if mark else None) from None
-    if data is None:
-        return {}, node
-    if not isinstance(data, dict):
+        doc = load(read_text(path, "style file"))
+    except YamlError as e:
+        raise _at(StyleError(e.message), path, e.line) from None
+    if doc.data is None:
+        return {}, doc.lines
+    if not isinstance(doc.data, dict):
         raise _at(StyleError("a style file must be a mapping of sections, like "
                              "'streak: {width: 4}'"), path, 1)
-    # PyYAML keeps the last of duplicated keys silently; a style edit would then be ignored.
-    for mapping in [node] + [v for _, v in node.value if isinstance(v, yaml.MappingNode)]:
-        seen: dict[str, int] = {}
-        for k, _ in mapping.value:
-            if not isinstance(k, yaml.ScalarNode):
-                continue
-            if k.value in seen:
-                raise _at(StyleError(f"{k.value!r} is given twice (also on line {seen[k.value]});"
-                                     " keep one"), path, k.start_mark.line + 1)
-            seen[k.value] = k.start_mark.line + 1
-    return data, node
+    return dict(doc.data), doc.lines
+
+
+def check_ranges(section: str, param: str, value) -> None:
+    """Raise StyleError if a number of ``value`` (plain or keyframed) is outside :data:`RANGES`."""
+    bounds = RANGES.get(section, {}).get(param)
+    if bounds is None:
+        return
+    path = f"{section}.{param}"
+    if not is_keyframes(value):
+        check_range(value, bounds, path)
+        return
+    for i, k in enumerate(value):
+        try:
+            check_range(k["value"], bounds, path, f"keyframe {i + 1}: ")
+        except StyleError as e:
+            e.item = i
+            raise
 
 
 def _load(ref: str, relative_to: Path | None, chain: tuple[Path, ...]) -> dict:
+    if len(chain) >= MAX_BASES:
+        raise StyleError(f"style files inherit through more than {MAX_BASES} base: files; shorten the chain")
     path = _find(ref, relative_to)
+    note_read(path)   # a graph's inputs include its style files (outputs may not overwrite them)
     key = path.resolve()
     if key in chain:
         names = " -> ".join(p.name for p in chain[chain.index(key):] + (key,))
         raise StyleError(f"style files inherit in a cycle ({names}); remove one of the base: lines")
-    data, node = _read(path)
+    data, lines = _read(path)
     has_base, base_ref = "base" in data, data.pop("base", None)
     try:
         style = {s: dict(params) for s, params in _sections(data, "style file")}
@@ -109,11 +156,12 @@ def _load(ref: str, relative_to: Path | None, chain: tuple[Path, ...]) -> dict:
                     raise StyleError(f"parameter name {p!r} must be a word", str(section))
                 try:
                     _check_value(v, f"{section}.{p}")
+                    check_ranges(section, p, v)
                 except StyleError as e:
                     keys = [section, p] + ([e.item] if e.item is not None else [])
-                    raise _at(e, path, _line_of(node, keys)) from None
+                    raise _at(e, path, line_of(lines, keys)) from None
     except StyleError as e:
-        raise _at(e, path, _line_of(node, [e.path.split(".")[0]] if e.path else [])) from None
+        raise _at(e, path, line_of(lines, [e.path.split(".")[0]] if e.path else [])) from None
     if not has_base:
         return style
     try:
@@ -121,7 +169,7 @@ def _load(ref: str, relative_to: Path | None, chain: tuple[Path, ...]) -> dict:
             raise StyleError(f"base: must name a preset or a .yaml file, got {base_ref!r}")
         base = _load(base_ref, path.parent, chain + (key,))
     except StyleError as e:
-        raise _at(e, path, _line_of(node, ["base"])) from None
+        raise _at(e, path, line_of(lines, ["base"])) from None
     return merge(base, style)
 
 

@@ -21,6 +21,13 @@ Interpolation rules
   int (or list of ints) and every keyframe after the first is ``hold``, which gives ints. Bools
   and strings never interpolate: they always step like ``hold``.
 
+Numbers
+-------
+NaN and infinities are never a style value. A whole-number float (``1e3``) is accepted where an
+integer is expected and stored as the int. :func:`validate` checks each param against its range
+(``ranges``: ``{section: {param: (lo, hi)}}``, inclusive, per component for colours, keyframe
+values included); an integer param without one stays within +-:data:`INT_LIMIT`.
+
 This module is pure: stdlib and PyYAML only, no engine imports.
 """
 
@@ -37,6 +44,9 @@ from collections.abc import Iterable
 EASES = ("linear", "smooth", "hold")
 _KEYFRAME_KEYS = ("frame", "value", "ease")
 _MISSING = object()
+INT_LIMIT = 2**31 - 1      # ints reach C code (OpenCV, GL) as 32-bit values
+FRAME_LIMIT = 10**9        # a keyframe's frame index, in either direction
+MAX_KEYFRAMES = 1000       # per param: each frame's value is looked up among them (O(count) per frame)
 
 
 class StyleError(ValueError):
@@ -55,7 +65,8 @@ class StyleError(ValueError):
 
     def __str__(self) -> str:
         where = f"{self.file}:{self.line}: " if self.line else f"{self.file}: " if self.file else ""
-        return where + (f"style.{self.path}: " if self.path else "") + self.message
+        text = where + (f"style.{self.path}: " if self.path else "") + self.message
+        return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)   # always one line
 
     def __reduce__(self):
         # Keep path/file/line across process-pool pickling.
@@ -63,8 +74,14 @@ class StyleError(ValueError):
 
 
 def _suggest(word, options) -> str:
-    match = difflib.get_close_matches(str(word), [str(o) for o in options], n=1, cutoff=0.6)
+    match = difflib.get_close_matches(str(word)[:100], [str(o) for o in options], n=1, cutoff=0.6)
     return f" (did you mean {match[0]!r}?)" if match else ""
+
+
+def _show(value) -> str:
+    """``repr(value)``, cut to one short line."""
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _is_num(x) -> bool:
@@ -84,9 +101,40 @@ def _kind(v) -> str | None:
     return None
 
 
+def _finite1(c) -> bool:
+    try:
+        return math.isfinite(c)
+    except OverflowError:   # an int too large for a float
+        return False
+
+
 def _finite(v) -> bool:
-    return all(math.isfinite(c) for c in (v if isinstance(v, (list, tuple)) else [v])
-               if isinstance(c, float))
+    return all(_finite1(c) for c in (v if isinstance(v, (list, tuple)) else [v]) if _is_num(c))
+
+
+def _whole(v) -> bool:
+    """An int, or a float holding a whole number (``1e3``): what an integer param accepts."""
+    return _is_num(v) and _finite1(v) and (isinstance(v, int) or float(v).is_integer())
+
+
+def _fmt(x) -> str:
+    return str(int(x)) if float(x).is_integer() and abs(x) < 1e15 else f"{x:g}"
+
+
+def check_range(value, bounds, path: str | None, what: str = "") -> None:
+    """Raise StyleError unless the number ``value`` (or each number of a list) lies in ``bounds``.
+
+    ``bounds`` is ``(lo, hi)``, inclusive: ints for an integer param, floats for a number; ``what``
+    prefixes the message (``"keyframe 2: "``). Values that are not numbers are left to the type
+    check.
+    """
+    lo, hi = bounds
+    items = value if isinstance(value, (list, tuple)) else [value]
+    if all(lo <= c <= hi for c in items if _is_num(c)):
+        return
+    each = "each component " if isinstance(value, (list, tuple)) else ""
+    kind = "an integer" if isinstance(lo, int) and isinstance(hi, int) else "a number"
+    raise StyleError(f"{what}{each}must be {kind} in [{_fmt(lo)}, {_fmt(hi)}], got {_show(value)}", path)
 
 
 def _looks_like_keyframes(value) -> bool:
@@ -109,19 +157,22 @@ def _kf_error(message: str, path: str | None, item: int) -> StyleError:
 def check_keyframes(value, path: str) -> None:
     """Raise StyleError unless ``value`` is a well-formed keyframe list.
 
-    Checks: a non-empty list of mappings; only the keys frame, value, ease; integer frames in
-    strictly increasing order; a known ease; one value type throughout (all numbers, all
-    true/false, all strings, or all lists of the same length), finite numbers; bools and strings
-    only with ``ease: hold`` (or no ease).
+    Checks: a non-empty list of at most :data:`MAX_KEYFRAMES` mappings; only the keys frame, value,
+    ease; integer frames (a whole float such as ``1e3`` counts) in strictly increasing order; a
+    known ease; one value type throughout (all numbers, all true/false, all strings, or all lists
+    of the same length), finite numbers; bools and strings only with ``ease: hold`` (or no ease).
     """
     if not isinstance(value, list) or not value:
         raise StyleError("a keyframe list must be a non-empty list like "
                          "[{frame: 0, value: 2}, {frame: 90, value: 8}]", path)
+    if len(value) > MAX_KEYFRAMES:
+        raise StyleError(f"{len(value)} keyframes; a param takes at most {MAX_KEYFRAMES} (interpolation "
+                         "fills the frames between them)", path)
     prev = first_kind = None
     for i, k in enumerate(value):
         at = f"keyframe {i + 1}"
         if not isinstance(k, dict):
-            raise _kf_error(f"{at} is {k!r}, not a mapping; write {{frame: F, value: V}}", path, i)
+            raise _kf_error(f"{at} is {_show(k)}, not a mapping; write {{frame: F, value: V}}", path, i)
         for key in k:
             if key not in _KEYFRAME_KEYS:
                 raise _kf_error(f"{at} has unknown key {key!r}{_suggest(key, _KEYFRAME_KEYS)}; "
@@ -130,8 +181,11 @@ def check_keyframes(value, path: str) -> None:
             if key not in k:
                 raise _kf_error(f"{at} has no {key!r}; write {{frame: F, value: V}}", path, i)
         frame = k["frame"]
-        if not isinstance(frame, int) or isinstance(frame, bool):
-            raise _kf_error(f"{at}: frame must be an integer frame index, got {frame!r}", path, i)
+        if not _whole(frame):
+            raise _kf_error(f"{at}: frame must be an integer frame index, got {_show(frame)}", path, i)
+        if abs(frame) > FRAME_LIMIT:
+            raise _kf_error(f"{at}: frame {_show(frame)} is out of reach; keyframe frames lie within "
+                            f"-{FRAME_LIMIT}..{FRAME_LIMIT}", path, i)
         if prev is not None and frame <= prev:
             raise _kf_error(f"{at}: frame {frame} is not after frame {prev}; keyframe frames "
                             "must strictly increase", path, i)
@@ -143,12 +197,13 @@ def check_keyframes(value, path: str) -> None:
         v = k["value"]
         kind = _kind(v)
         if kind is None:
-            raise _kf_error(f"{at}: value {v!r} cannot be keyframed; use a number, true/false, "
+            raise _kf_error(f"{at}: value {_show(v)} cannot be keyframed; use a number, true/false, "
                             "a string or a list of numbers", path, i)
         if not _finite(v):
-            raise _kf_error(f"{at}: value {v!r} is not a finite number", path, i)
+            raise _kf_error(f"{at}: value {_show(v)} is not a finite number; NaN and infinity are not "
+                            "accepted", path, i)
         if first_kind is not None and kind != first_kind:
-            raise _kf_error(f"{at}: value {v!r} is {kind} but keyframe 1 is {first_kind}; "
+            raise _kf_error(f"{at}: value {_show(v)} is {kind} but keyframe 1 is {first_kind}; "
                             "all keyframes of one parameter need the same type", path, i)
         first_kind = kind
         if i > 0 and "ease" in k and ease != "hold" and kind in ("true/false", "a string"):
@@ -224,11 +279,11 @@ def value_at(value, t: int):
 def _sections(style, what="style"):
     if not isinstance(style, dict):
         raise StyleError(f"a {what} must be a mapping of sections like "
-                         f"{{streak: {{width: 4}}}}, got {style!r}")
+                         f"{{streak: {{width: 4}}}}, got {_show(style)}")
     for section, params in style.items():
         if params is not None and not isinstance(params, dict):
             raise StyleError(f"section {section!r} must be a mapping of parameters like "
-                             f"{section}: {{width: 4}}, got {params!r}", str(section))
+                             f"{section}: {{width: 4}}, got {_show(params)}", str(section))
         yield section, params or {}
 
 
@@ -306,10 +361,10 @@ def _check_value(value, path: str) -> None:
     if _looks_like_keyframes(value):
         check_keyframes(value, path)
     elif _kind(value) is None:
-        raise StyleError(f"{value!r} is not a style value; use a number, true/false, a string, "
+        raise StyleError(f"{_show(value)} is not a style value; use a number, true/false, a string, "
                          "a list of numbers, or keyframes [{frame: 0, value: ...}, ...]", path)
     elif not _finite(value):
-        raise StyleError(f"{value!r} is not a finite number", path)
+        raise StyleError(f"{_show(value)} is not a finite number; NaN and infinity are not accepted", path)
 
 
 def merge(base: dict, override: dict) -> dict:
@@ -323,11 +378,11 @@ def merge(base: dict, override: dict) -> dict:
 def set_value(style: dict, dotted: str, value) -> dict:
     """Return a copy of ``style`` with ``dotted`` (``"streak.width"``) set to ``value``.
 
-    ``value`` is a Python value (the caller parses ``--set`` text, e.g. with ``yaml.safe_load``).
+    ``value`` is a Python value (the caller parses ``--set`` text with :func:`mcflow.safeyaml.load`).
     """
     parts = dotted.split(".")
     if len(parts) != 2 or not all(parts):
-        raise StyleError(f"{dotted!r} is not section.param; write e.g. --set style.streak.width=6")
+        raise StyleError(f"{_show(dotted)} is not section.param; write e.g. --set style.streak.width=6")
     _check_value(value, dotted)
     out = merge(style, {})
     out.setdefault(parts[0], {})[parts[1]] = copy.deepcopy(value)
@@ -345,8 +400,9 @@ def _int_list(default) -> bool:
     return bool(default) and all(isinstance(c, int) and not isinstance(c, bool) for c in default)
 
 
-def _coerce(value, default, path: str, what: str = ""):
-    """Check ``value`` against the type of ``default``; return it normalised (ints -> floats)."""
+def _coerce(value, default, path: str, what: str = "", bounds=None):
+    """Check ``value`` against the type of ``default`` and ``bounds``; return it normalised
+    (ints -> floats for a float param, whole floats -> ints for an integer one)."""
     ok, hint, out = False, "", value
     if default is None:
         _check_value(value, path)
@@ -354,9 +410,11 @@ def _coerce(value, default, path: str, what: str = ""):
     if isinstance(default, bool):
         ok = isinstance(value, bool)
     elif isinstance(default, int):
-        ok = isinstance(value, int) and not isinstance(value, bool)
+        ok = _whole(value)
+        out = int(value) if ok else value
+        bounds = bounds or (-INT_LIMIT, INT_LIMIT)
         if _is_num(value):
-            hint = "; write a whole number"
+            hint = "; write a whole number" if _finite(value) else "; NaN and infinity are not accepted"
     elif isinstance(default, float):
         ok = _is_num(value) and _finite(value)
         out = float(value) if ok else value
@@ -369,24 +427,33 @@ def _coerce(value, default, path: str, what: str = ""):
               and _finite(value) and (not default or len(value) == len(default)))
         if ok:
             ints = _int_list(default)
-            ok = not ints or all(isinstance(c, int) for c in value)
-            out = [c if ints else float(c) for c in value]
+            ok = not ints or all(_whole(c) for c in value)
+            out = [int(c) if ints else float(c) for c in value]
+            bounds = bounds or ((-INT_LIMIT, INT_LIMIT) if ints else None)
     else:
         ok = isinstance(value, type(default))
     if not ok:
+        if (_is_num(value) or isinstance(value, (list, tuple))) and not _finite(value):
+            hint = "; NaN and infinity are not accepted"
         raise StyleError(f"{what}expected {_type_name(default)} (default {default!r}), "
-                         f"got {value!r}{hint}", path)
+                         f"got {_show(value)}{hint}", path)
+    if bounds is not None and (_is_num(out) or isinstance(out, list)):
+        check_range(out, bounds, path, what)
     return out
 
 
-def _validate_param(value, default, path: str):
+def _validate_param(value, default, path: str, bounds=None):
     if not _looks_like_keyframes(value):
-        return _coerce(value, default, path)
+        return _coerce(value, default, path, bounds=bounds)
     check_keyframes(value, path)
     keyframes = []
     for i, k in enumerate(value):
-        kf = {"frame": k["frame"],
-              "value": _coerce(k["value"], default, path, f"keyframe {i + 1}: ")}
+        try:
+            v = _coerce(k["value"], default, path, f"keyframe {i + 1}: ", bounds)
+        except StyleError as e:
+            e.item = i
+            raise
+        kf = {"frame": int(k["frame"]), "value": v}
         if "ease" in k:
             kf["ease"] = k["ease"]
         keyframes.append(kf)
@@ -398,7 +465,7 @@ def _validate_param(value, default, path: str):
     return keyframes
 
 
-def validate(style: dict, schema: dict) -> dict:
+def validate(style: dict, schema: dict, ranges: dict | None = None) -> dict:
     """Check ``style`` against ``schema`` and return the full style with defaults filled in.
 
     Parameters
@@ -407,7 +474,11 @@ def validate(style: dict, schema: dict) -> dict:
         ``{section: {param: value}}``; values plain or keyframe lists.
     schema : dict
         ``{section: {param: default}}``; the default's type is the param's type (a float param
-        accepts ints; a list default requires a list of the same length; None accepts any value).
+        accepts ints, an integer param whole floats; a list default requires a list of the same
+        length; None accepts any value).
+    ranges : dict, optional
+        ``{section: {param: (lo, hi)}}``: inclusive bounds of numeric params (each component of
+        a list), checked on plain values and on every keyframe value.
 
     Returns
     -------
@@ -432,7 +503,9 @@ def validate(style: dict, schema: dict) -> dict:
                 raise StyleError(f"unknown parameter {p!r} in section {section!r}{hint}; "
                                  f"its parameters are: {', '.join(map(str, defaults))}",
                                  f"{section}.{p}")
+        bounds = (ranges or {}).get(section, {})
         out[section] = {
-            p: _validate_param(params[p], d, f"{section}.{p}") if p in params else copy.deepcopy(d)
+            p: _validate_param(params[p], d, f"{section}.{p}", bounds.get(p)) if p in params
+            else copy.deepcopy(d)
             for p, d in defaults.items()}
     return out

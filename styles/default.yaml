@@ -3,6 +3,7 @@
 # Every param may also be a keyframe list, e.g.
 #   width: [{frame: 0, value: 2}, {frame: 90, value: 8, ease: smooth}]
 # Units: px = pixels of the output frame; frames = frame indices/counts; fractions are 0..1.
+# Each numeric param has a range (mcflow/presets.py RANGES, listed in styles/README.md); values outside it are refused.
 
 streak:                       # streak lines along selected smooth sections (paper Sec. 4.1)
   width: 6.0                  # px; diameter of the disc swept along the section, at the streak's head

@@ -72,13 +72,16 @@ def explain(runner: Runner) -> list[Verdict]:
             verdicts.append(v)
             continue
         rec = planned.record
-        if rec is not None and (not op.sink or runner.outputs_intact(rec)):
+        if rec is not None and (not op.sink or runner.outputs_intact(rec)) and runner.reads_intact(rec):
             known[name] = rec.data
             verdicts.append(Verdict(name, "cached"))
             continue
         reasons = []
-        if rec is not None and op.sink:
+        if rec is not None and op.sink and not runner.outputs_intact(rec):
             reasons.append("its output file is missing or was changed")
+        if rec is not None and not runner.reads_intact(rec):
+            changed = [p for p, h in rec.extra["reads"].items() if runner.content_of(p) != h]
+            reasons.append(f"a file it read changed: {', '.join(changed)}")
         if old is None:
             reasons.append("not run before in this cache")
         else:

@@ -24,10 +24,15 @@ class OutputError(ValueError):
 
 @dataclass(frozen=True)
 class Place:
-    """A path a run reads or writes, and who names it (``"node 'write' param 'path'"``)."""
+    """A path a run reads or writes, and who names it (``"node 'write' (path: out.mp4)"``).
+
+    ``folder``: an output that is a folder of frames (True), a file (False), or either, by its
+    suffix, as the frame writers decide (None: no suffix means a folder).
+    """
 
     path: Path
     who: str
+    folder: bool | None = None
 
     @property
     def real(self) -> Path:
@@ -62,28 +67,27 @@ def check_outputs(outputs: list[Place], inputs: list[Place], *, cache: Path, wro
         for inp in inputs:
             r = inp.real
             if o == r or _same_file(out.path, inp.path):
-                raise OutputError(f"{out.who} would write over {inp.who}: {out.path}; choose another output path")
+                raise OutputError(f"{out.who} would write over {inp.who}; choose another output path")
             if _inside(r, o):
-                raise OutputError(f"{out.who} ({out.path}) holds {inp.who} ({inp.path}); choose another output path")
+                raise OutputError(f"{out.who} would hold {inp.who}; choose another output path")
             if _inside(o, r):
-                raise OutputError(f"{out.who} ({out.path}) is inside {inp.who} ({inp.path}); "
-                                  f"write outside the inputs")
+                raise OutputError(f"{out.who} is inside {inp.who}; write outside the inputs")
         if _inside(o, cache_real) or _inside(cache_real, o):
-            raise OutputError(f"{out.who} ({out.path}) overlaps the cache {cache}; choose another output path")
+            raise OutputError(f"{out.who} overlaps the cache {cache}; choose another output path")
         for other in outputs[i + 1:]:
             p = other.real
             if _inside(o, p) or _inside(p, o):
-                raise OutputError(f"{out.who} and {other.who} both write {out.path if o == p else 'into ' + str(p)};"
+                raise OutputError(f"{out.who} and {other.who} both write {'there' if o == p else 'into one folder'};"
                                   f" give each its own path")
         _check_target(out, wrote)
 
 
 def _check_target(out: Place, wrote) -> None:
     p = out.path
-    frames = p.suffix == ""
+    frames = p.suffix == "" if out.folder is None else out.folder
     try:
         st = os.stat(p)
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):
         st = None
     except OSError as e:
         raise OutputError(f"{out.who}: cannot use {p}: {e.strerror}") from None

@@ -31,6 +31,7 @@ from .node import Op, load_ops
 from .progress import ProgressFactory
 from .types import path_kind
 from ..log import collect, warn
+from ..reads import collect_reads
 from .outputs import OutputError, Place, check_outputs
 from .store import CorruptEntry, NotACache, Record, Store
 from .worker import Checkpoints, FrameTask, compute_frames, load_value
@@ -141,7 +142,7 @@ class Runner:
                         ins.append(place)
                     elif name in names:
                         outs.append(place)
-        ins += [Place(Path(f).absolute(), f"the style file {f}") for f in getattr(self.graph, "files", ())]
+        ins += [Place(Path(f), f"the style file {Path(f).name}") for f in self.graph.files]
         return outs, ins
 
     def check_paths(self, names: list[str], also_writes: list[Place] = ()) -> None:
@@ -177,7 +178,12 @@ class Runner:
             kind = path_kind(op.params[k].annotation)
             if kind == "file" and isinstance(v, str):
                 p = Path(v).absolute()
-                if not p.exists():
+                try:
+                    found = p.exists()
+                except OSError as e:   # a name too long for the filesystem, say
+                    raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
+                                   f"param '{k}': cannot use {v!r}: {e.strerror or e}") from None
+                if not found:
                     raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
                                    f"param '{k}': file not found: {v} (relative paths start at {Path.cwd()})")
                 try:
@@ -233,7 +239,8 @@ class Runner:
             planned = self.planned[name] = self.plan(name, self.data)
             rep = report.nodes.setdefault(name, NodeReport())
             rep.key = planned.key
-            hit = planned.record is not None and (not op.sink or self.outputs_intact(planned.record))
+            rec = planned.record
+            hit = rec is not None and (not op.sink or self.outputs_intact(rec)) and self.reads_intact(rec)
             if hit:
                 self._check_value(planned.record)
                 self.store.touch(planned.key)
@@ -253,6 +260,17 @@ class Runner:
     def _check_value(self, rec: Record) -> None:
         if rec.kind == "value":  # small analysis values: checksum verified on every hit, not only on read
             self.store.get_blob(rec.data)
+
+    def content_of(self, path: str) -> str | None:
+        """Content hash of a file an op read, or None where there is none (absent, unreadable)."""
+        try:
+            return self.store.file_hash(path)
+        except (OSError, ValueError):
+            return None
+
+    def reads_intact(self, rec: Record) -> bool:
+        """Whether every extra file the op read (see :mod:`mcflow.reads`) is as it was."""
+        return all(self.content_of(p) == h for p, h in ((rec.extra or {}).get("reads") or {}).items())
 
     def outputs_intact(self, rec: Record) -> bool:
         for path, digest in (rec.extra or {}).get("outputs", {}).items():
@@ -275,11 +293,12 @@ class Runner:
         injected = {"style": planned.style, "progress": self.progress.bind(name), "checkpoint": checkpoints}
         for pname, what in op.inject.items():
             kwargs[pname] = injected[what]
-        with _user_errors(name, op), collect() as said:
+        with _user_errors(name, op), collect() as said, collect_reads() as read:
             out = op.fn(*args, **kwargs)
         blob = encode(out)
         refs = tuple(tuple(r) for r in out.__mcflow_refs__()) if hasattr(out, "__mcflow_refs__") else ()
-        extra = {"warnings": said} if said else None
+        extra = {k: v for k, v in (("warnings", said), ("reads", {p: self.content_of(p) for p in sorted(read)}))
+                 if v} or None
         if op.sink:
             outs = {}
             for k, p in op.params.items():

@@ -398,6 +398,7 @@ class Store:
             self._discard(keep.pop(0)[1])
         for d in set(sizes) - live:
             self._discard(self.blob_path(d))
+        self._prune_outputs()   # before the file-hash memo goes: it hashes the outputs
         if everything:
             for kind in ("runs", "files"):
                 for p in _listdir(self.root / kind):
@@ -406,7 +407,6 @@ class Store:
         for p in _listdir(self.root / "tmp"):   # no run is in flight: every temporary is stale
             if _TMP.match(p.name):
                 self._discard(p)
-        self._prune_outputs()
         for sub in ("cas", "keys"):
             for d in _listdir(self.root / sub):
                 if _HEX2.match(d.name):

@@ -1,7 +1,15 @@
-"""Checking param values from YAML against an op's annotations."""
+"""Checking param values from YAML against an op's annotations.
+
+Numbers: NaN and infinities are never a param value; an integral float (``1e3`` in YAML) is
+accepted for an ``int`` and becomes that int (so it hashes like ``1000``); an int is accepted for
+a ``float`` and becomes a float. ``Annotated[int, Range(lo, hi)]`` bounds a number; an ``int``
+declared without a Range is still bounded by :data:`DEFAULT_INT` (ints reach C code, OpenCV and
+GL, as 32-bit values).
+"""
 
 from __future__ import annotations
 
+import math
 import types
 import typing
 from typing import Any
@@ -9,6 +17,10 @@ from typing import Any
 from dataclasses import dataclass
 
 from .node import File, OutPath
+
+
+def _num(x: float) -> str:
+    return str(int(x)) if float(x).is_integer() and abs(x) < 1e15 else f"{x:g}"
 
 
 @dataclass(frozen=True)
@@ -22,9 +34,36 @@ class Range:
         return (self.lo is None or v >= self.lo) and (self.hi is None or v <= self.hi)
 
     def __str__(self) -> str:
-        lo = "-inf" if self.lo is None else f"{self.lo:g}"
-        hi = "inf" if self.hi is None else f"{self.hi:g}"
+        lo = "-inf" if self.lo is None else _num(self.lo)
+        hi = "inf" if self.hi is None else _num(self.hi)
         return f"in [{lo}, {hi}]"
+
+
+INT_LIMIT = 2**31 - 1
+DEFAULT_INT = Range(-INT_LIMIT, INT_LIMIT)
+
+
+def is_finite(v: Any) -> bool:
+    """A number (not a bool) that is neither NaN nor infinite (an int too large for a float is not)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:
+        return False
+
+
+def _whole(v: Any) -> bool:
+    return is_finite(v) and (isinstance(v, int) or float(v).is_integer())
+
+
+def with_default_range(ann: Any) -> Any:
+    """``ann`` with :data:`DEFAULT_INT` made explicit on a bare top-level ``int`` (for messages)."""
+    if ann is int:
+        return typing.Annotated[int, DEFAULT_INT]
+    if typing.get_origin(ann) in (typing.Union, types.UnionType):
+        return typing.Union[tuple(with_default_range(a) for a in typing.get_args(ann))]
+    return ann
 
 
 def type_name(ann: Any) -> str:
@@ -55,15 +94,20 @@ def check_value(value: Any, ann: Any) -> bool:
         return True
     if typing.get_origin(ann) is typing.Annotated:
         base, *meta = typing.get_args(ann)
-        return check_value(value, base) and all(m.ok(value) for m in meta if isinstance(m, Range))
-    if ann in (File, OutPath, str):
+        ranges = [m for m in meta if isinstance(m, Range)]
+        if base is int and ranges:   # the declared Range replaces DEFAULT_INT
+            return _whole(value) and all(m.ok(value) for m in ranges)
+        return check_value(value, base) and all(m.ok(value) for m in ranges)
+    if ann in (File, OutPath):   # a NUL byte cannot be in a path
+        return isinstance(value, str) and "\x00" not in value
+    if ann is str:
         return isinstance(value, str)
     if ann is bool:
         return isinstance(value, bool)
     if ann is int:
-        return isinstance(value, int) and not isinstance(value, bool)
+        return _whole(value) and DEFAULT_INT.ok(value)
     if ann is float:
-        return isinstance(value, (int, float)) and not isinstance(value, bool)
+        return is_finite(value)
     if ann is type(None) or ann is None:
         return value is None
     origin = typing.get_origin(ann)
@@ -92,11 +136,14 @@ def check_value(value: Any, ann: Any) -> bool:
 
 
 def coerce(value: Any, ann: Any) -> Any:
-    """Normalise a checked value: ints become floats where a float is declared."""
+    """Normalise a checked value: ints become floats where a float is declared, integral floats
+    ints where an int is (``1e3`` -> ``1000``)."""
     if typing.get_origin(ann) is typing.Annotated:
         return coerce(value, typing.get_args(ann)[0])
     if ann is float and isinstance(value, int) and not isinstance(value, bool):
         return float(value)
+    if ann is int and isinstance(value, float) and _whole(value):
+        return int(value)
     origin = typing.get_origin(ann)
     args = typing.get_args(ann)
     if origin is list and args and isinstance(value, list):

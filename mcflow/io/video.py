@@ -2,78 +2,58 @@
 
 Colour
     Written H.264 is BT.709, limited ("tv"/MPEG) range, and the stream is tagged so (matrix,
-    primaries, transfer, range). RGB -> YUV goes through swscale with the source and destination
-    matrix and range given explicitly, because PyAV's default conversion is BT.601 whatever the
-    stream says. On read the stream's tagged matrix and range are used; an untagged stream is
-    taken as BT.709 when it is at least 720 lines high, else BT.601 (what players do), and
-    limited range unless its pixel format is a full-range ``yuvj*`` one.
+    primaries, transfer, range); RGB -> YUV is :mod:`mcflow.io.yuv`'s own exact conversion. On
+    read the stream's tagged matrix and range are used; an untagged stream is taken as BT.709
+    when it is at least 720 lines high, else BT.601 (what players do), and limited range unless
+    its pixel format is a full-range ``yuvj*`` one.
 
 Odd frame sizes
-    4:2:0 chroma needs even sizes (H.264 can only crop in steps of two there), so a frame of odd
-    width or height is padded by one replicated edge column/row. The true size is stored in the
-    container metadata as ``mcflow_size = "WxH"`` and :class:`VideoReader` crops it back. Other
-    players show the padded frame, whose extra column/row repeats the edge.
+    4:2:0 chroma needs even sizes, so a frame of odd width or height is written as yuv444p
+    (x264's High 4:4:4 profile: no chroma subsampling) at its exact size, which every decoder
+    shows as it is. Even sizes stay yuv420p. Files of older mcflow versions, padded by one
+    column/row with the true size in the container metadata ``mcflow_size = "WxH"``, are still
+    cropped back on read.
+
+What the reader checks
+    A display matrix (phones' rotation) is applied, so frames come out upright, with a warning.
+    The frames that can be read are compared with what the container declares, and a shortfall
+    (a cut file) is a warning with both numbers; a variable frame rate is a warning with the
+    measured spread (the clip is read, and later written, at its average constant rate). A frame
+    that cannot be decoded is an error naming it; no read waits on anything but the file.
 
 Time
     Frame ``i`` gets ``pts = round(i / fps / time_base)``. MP4/MOV keep the requested time base
     (the track timescale is set to its denominator); Matroska always stores milliseconds, so a
     ``.mkv`` reads back with ``time_base = 1/1000``.
+
+Writing (H.264, layers' containers) is in :mod:`mcflow.io.videowriter`; ``VideoWriter`` is
+re-exported here.
 """
 from __future__ import annotations
 
 import bisect
 import os
-import uuid
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
 import av
 import numpy as np
-from av.video.reformatter import Interpolation, VideoReformatter
+from av.video.reformatter import VideoReformatter
 
-__all__ = ["VideoInfo", "VideoReader", "VideoWriter", "SIZE_KEY"]
+from mcflow.io.probe import MAX_PIXELS, MAX_SIDE, declared_frames, frame_steps, mp4_diagnosis, orientation_of
+from mcflow.io.videowriter import AtomicContainer, VideoWriter, Writer
+from mcflow.io.yuv import MATRIX, RANGE_JPEG, RANGE_MPEG, READ_FLAGS
+from mcflow.log import warn
 
-SIZE_KEY = "mcflow_size"
-# ACCURATE_RND and BITEXACT keep conversions exact to the level and identical across runs. In
-# FFmpeg 8, YUV -> RGB with ACCURATE_RND but without FULL_CHR_H_INT is off by ~2-3 levels
-# (mid grey 128 reads back as 126), so the read path always adds FULL_CHR_H_INT.
-_WRITE_FLAGS = (Interpolation.BILINEAR | Interpolation.ACCURATE_RND | Interpolation.BITEXACT
-                | Interpolation.FULL_CHR_H_INP)
-_READ_FLAGS = (Interpolation.BILINEAR | Interpolation.ACCURATE_RND | Interpolation.BITEXACT
-               | Interpolation.FULL_CHR_H_INT)
-_BT709 = 1  # AVCOL_SPC/PRI/TRC_BT709
-_RANGE_MPEG, _RANGE_JPEG = 1, 2
-# AVColorSpace -> swscale matrix name; 5 (BT470BG) and 6 (SMPTE170M) are both BT.601.
-_MATRIX = {1: "ITU709", 4: "FCC", 5: "ITU601", 6: "ITU601", 7: "SMPTE240M", 9: "BT2020", 10: "BT2020"}
-_FORMATS = {".mp4": "mp4", ".m4v": "mp4", ".mov": "mov", ".mkv": "matroska"}
+__all__ = ["VideoInfo", "VideoReader", "VideoWriter", "Writer", "AtomicContainer", "SIZE_KEY", "fps_text"]
+
+SIZE_KEY = "mcflow_size"   # true size of a frame padded to even by mcflow < 0.2
 
 
-def rgb_to_i420(rgb: np.ndarray) -> np.ndarray:
-    """(H, W, 3) uint8 RGB (H, W even) -> (3H/2, W) uint8 I420, BT.709 limited range.
-
-    Chroma is sited as H.264 and MPEG-2 expect ("left": co-sited with the even luma
-    columns, between the two rows): a [1 2 1]/4 filter across, a mean of two rows down.
-    swscale's RGB -> yuv420p averages pixel pairs instead (chroma between the columns),
-    which decoders then read half a pixel to the left: colour edges moved 0.5 px per
-    round trip.  Here they stay put.
-    """
-    f = rgb.astype(np.float32) * (1.0 / 255.0)
-    r, g, b = f[..., 0], f[..., 1], f[..., 2]
-    ey = 0.2126 * r + 0.7152 * g + 0.0722 * b
-    cb = (b - ey) / 1.8556
-    cr = (r - ey) / 1.5748
-    h, w = ey.shape
-    out = np.empty((h * 3 // 2, w), np.uint8)
-    out[:h] = np.clip(np.rint(16.0 + 219.0 * ey), 0, 255)
-    for i, c in enumerate((cb, cr)):
-        v = 0.5 * (c[0::2] + c[1::2])                      # rows 2j, 2j+1 -> between them
-        left = np.concatenate([v[:, :1], v[:, 1:-1:2]], axis=1) if w > 2 else v[:, :1]
-        sub = 0.25 * left + 0.5 * v[:, 0::2] + 0.25 * v[:, 1::2]   # columns 2k-1, 2k, 2k+1 -> at 2k
-        plane = np.clip(np.rint(128.0 + 224.0 * sub), 0, 255).astype(np.uint8).reshape(-1)
-        n = plane.size
-        out[h:].reshape(-1)[i * n:(i + 1) * n] = plane
-    return out
+def fps_text(fps: Fraction) -> str:
+    """``30`` or ``29.97``: a frame rate as people write it."""
+    return str(fps.numerator) if fps.denominator == 1 else f"{float(fps):.3f}".rstrip("0")
 
 
 @dataclass(frozen=True)
@@ -104,139 +84,276 @@ class VideoInfo:
 
 def _yuv_source(frame: av.VideoFrame) -> tuple[str, int]:
     """Matrix and range to decode ``frame`` with: its tags, else what players assume."""
-    matrix = _MATRIX.get(int(frame.colorspace))
+    matrix = MATRIX.get(int(frame.colorspace))
     if matrix is None:
         matrix = "ITU709" if frame.height >= 720 else "ITU601"
     rng = int(frame.color_range)
-    if rng not in (_RANGE_MPEG, _RANGE_JPEG):
-        rng = _RANGE_JPEG if frame.format.name.startswith("yuvj") else _RANGE_MPEG
+    if rng not in (RANGE_MPEG, RANGE_JPEG):
+        rng = RANGE_JPEG if frame.format.name.startswith("yuvj") else RANGE_MPEG
     return matrix, rng
 
 
+def _check_size(path: Path, w: int, h: int) -> None:
+    if w <= 0 or h <= 0:
+        raise ValueError(f"{path}: the video declares an empty frame size ({w}x{h}); the file is damaged")
+    if w > MAX_SIDE or h > MAX_SIDE or w * h > MAX_PIXELS:
+        raise ValueError(f"{path}: the video declares a frame size of {w}x{h}, beyond any real camera "
+                         f"(at most {MAX_SIDE} a side, {MAX_PIXELS >> 20} Mpx); the file is damaged")
+
+
 class VideoReader:
-    """Exact, random-access frames of a video file as (H, W, 3) uint8 RGB arrays.
+    """Exact, random-access frames of a video file as (H, W, 3) uint8 RGB arrays, upright.
 
     The frame index is built once by demuxing (no decoding): frame ``t`` is the packet with the
     ``t``-th smallest pts. Reading ``t, t+1, ...`` keeps one decoder running and never seeks; a
     backward jump, or a forward one past a keyframe, seeks to the keyframe at or before ``t`` and
     decodes forward until the frame whose pts is exactly that of ``t``.
+
+    ``warnings`` holds what opening found (rotation, truncation, variable rate); they are also
+    said with :func:`mcflow.log.warn` unless ``quiet``.
     """
 
-    def __init__(self, path: str | os.PathLike):
+    def __init__(self, path: str | os.PathLike, *, quiet: bool = False):
         self.path = Path(path)
-        if not self.path.is_file():
+        self.warnings: list[str] = []
+        if not self.path.exists():
             raise FileNotFoundError(f"{self.path}: no such video file")
+        if not self.path.is_file():
+            raise ValueError(f"{self.path}: not a regular file; give a video file or a folder of images")
+        if self.path.stat().st_size == 0:
+            raise ValueError(f"{self.path}: the file is empty (0 bytes), not a video")
         try:
             self._c = av.open(str(self.path))
         except av.error.FFmpegError as e:
-            raise ValueError(f"{self.path}: not a readable video file ({e})") from None
-        if not self._c.streams.video:
+            why = mp4_diagnosis(self.path) or f"{e.strerror or e}"
+            raise ValueError(f"{self.path}: not a readable video file: {why}") from None
+        self._damage: str | None = None
+        self._told_corrupt, self._opening = False, True
+        try:
+            self._open()
+        except BaseException:
             self._c.close()
-            raise ValueError(f"{self.path}: the file has no video stream")
+            raise
+        self._opening = False
+        if not quiet:
+            for message in self.warnings:
+                warn(message)
+
+    def _open(self) -> None:
+        if not self._c.streams.video:
+            only = " (only audio)" if self._c.streams.audio else ""
+            raise ValueError(f"{self.path}: the file has no video stream{only}")
         self._vs = self._c.streams.video[0]
         self._vs.thread_type = "AUTO"
-        self._sws = VideoReformatter()
-        self._pts, self._keys = self._index()
-        if not self._pts:
-            self._c.close()
-            raise ValueError(f"{self.path}: the video stream has no frames")
-        self._at = {p: i for i, p in enumerate(self._pts)}
         cc = self._vs.codec_context
-        width, height = cc.width, cc.height
-        meta = {k.lower(): v for k, v in self._c.metadata.items()}
-        if SIZE_KEY in meta:
-            w, h = (int(v) for v in meta[SIZE_KEY].lower().split("x"))
-            if 0 < w <= width and 0 < h <= height:
-                width, height = w, h
+        if cc.width and cc.height:
+            _check_size(self.path, cc.width, cc.height)
+        self._sws = VideoReformatter()
+        self._pts, self._keys, packets = self._index()
+        if not self._pts:
+            listed = declared_frames(self._c, self._vs, Fraction(self._vs.guessed_rate or 0))
+            cut = f"it holds none of the {listed[0]} frames it lists: the file is cut short" if listed and listed[0] \
+                else "the video stream has no frames"
+            raise ValueError(f"{self.path}: {cut}")
+        self._at = {p: i for i, p in enumerate(self._pts)}
         fps = self._frame_rate()
-        self.info = VideoInfo(width=width, height=height, frames=len(self._pts), fps=Fraction(fps),
-                              time_base=Fraction(self._vs.time_base),
-                              audio=str(self.path) if self._c.streams.audio else None)
         self._gen = None
         self._cur: av.VideoFrame | None = None
         self._cur_idx = -1
+        self._crop = None
+        self._orient = None
+        try:
+            first = self._frame(0)
+        except ValueError:
+            _check_size(self.path, cc.width, cc.height)   # a declared 0x0 is the better message
+            raise ValueError(f"{self.path}: its first frame cannot be decoded"
+                             f"{f' ({self._damage})' if self._damage else ''}; the file is damaged") from None
+        width, height = first.width, first.height
+        _check_size(self.path, width, height)
+        meta = {k.lower(): v for k, v in self._c.metadata.items()}
+        if SIZE_KEY in meta:   # written padded by an older mcflow
+            try:
+                w, h = (int(v) for v in meta[SIZE_KEY].lower().split("x"))
+            except ValueError:
+                w = h = 0
+            if 0 < w <= width and 0 < h <= height and (w, h) != (width, height):
+                width, height, self._crop = w, h, (w, h)
+        self._orient = orientation_of(first, self.path)
+        if self._orient.swaps:
+            width, height = height, width
+        if not self._orient.upright:
+            self.warnings.append(f"{self.path}: {self._orient.describe()} to upright, as its display matrix asks")
+        self.info = VideoInfo(width=width, height=height, frames=len(self._pts), fps=fps,
+                              time_base=Fraction(self._vs.time_base),
+                              audio=str(self.path) if self._c.streams.audio else None)
+        declared = declared_frames(self._c, self._vs, fps)
+        if declared is not None:
+            count, exact = declared
+            if packets < count - (0 if exact else 1):
+                about = "" if exact else "about "
+                self.warnings.append(f"{self.path} is truncated or damaged: only {len(self._pts)} of {about}"
+                                     f"{count - (packets - len(self._pts))} frames can be read")
+        spread = frame_steps(self._pts, self.info.time_base, fps)
+        if spread is not None:
+            lo, hi = spread
+            self.warnings.append(f"{self.path} has a variable frame rate (frames {lo * 1000:.1f} to {hi * 1000:.1f} "
+                                 f"ms apart); it is read at a constant {fps_text(fps)} fps (its average), so "
+                                 f"outputs have even frame timing")
 
     def _frame_rate(self) -> Fraction:
-        # r_frame_rate is the clean nominal rate (25, 30000/1001) even when a coarse time base
-        # makes the timestamps jitter; the measured average wins where the two disagree (VFR).
-        avg, nominal = self._vs.average_rate, self._vs.guessed_rate
-        if nominal and (not avg or abs(float(nominal / avg) - 1) < 0.01):
-            return Fraction(nominal)
-        if avg:
-            return Fraction(avg)
-        return 1 / Fraction(self._vs.time_base)
+        """The stream's clean nominal rate (25, 30000/1001) where the timestamps agree with it to
+        their rounding (a coarse time base makes them jitter), else the rate they measure: for a
+        variable rate, the average."""
+        n, tb = len(self._pts), Fraction(self._vs.time_base)
+        span = self._pts[-1] - self._pts[0]   # ticks
+        if n < 2 or span <= 0:
+            return Fraction(self._vs.guessed_rate or self._vs.average_rate or 1 / tb)
+        for rate in (self._vs.guessed_rate, self._vs.average_rate):
+            if rate and abs(span - (n - 1) / (Fraction(rate) * tb)) <= 1:
+                return Fraction(rate)
+        return (n - 1) / (span * tb)
 
-    def _index(self) -> tuple[list[int], list[int]]:
-        pts, keys = [], []
-        for pkt in self._c.demux(self._vs):
-            if pkt.size == 0 or pkt.is_discard:
-                continue
-            if pkt.pts is None:
-                return self._index_by_decoding()
-            pts.append(pkt.pts)
-            if pkt.is_keyframe:
-                keys.append(pkt.pts)
+    def _index(self) -> tuple[list[int], list[int], int]:
+        """(sorted pts, keyframe indices, packets the stream holds): by demuxing, no decoding.
+
+        Packets cut short at the end of a truncated file (flagged corrupt) are left out.
+        """
+        pts, keys, corrupt, packets = [], set(), [], 0
+        try:
+            for pkt in self._c.demux(self._vs):
+                if pkt.size == 0:
+                    continue
+                packets += 1
+                if pkt.is_discard:
+                    continue
+                if pkt.pts is None:
+                    return self._index_by_decoding()
+                pts.append(pkt.pts)
+                corrupt.append(pkt.is_corrupt)
+                if pkt.is_keyframe:
+                    keys.add(pkt.pts)
+        except av.error.FFmpegError as e:   # unreadable from here on: what came before is the clip
+            self._damage = e.strerror or str(e)
+        while corrupt and corrupt[-1]:
+            corrupt.pop()
+            keys.discard(pts.pop())
+            packets -= 1
         pts.sort()
         at = {p: i for i, p in enumerate(pts)}
         key_idx = sorted({at[p] for p in keys} | ({0} if pts else set()))
-        return pts, key_idx
+        return pts, key_idx, packets
 
-    def _index_by_decoding(self) -> tuple[list[int], list[int]]:
+    def _index_by_decoding(self) -> tuple[list[int], list[int], int]:
         # No packet pts (some AVI/raw streams): count decoded frames; only frame 0 is a safe seek target.
         self._c.seek(0, backward=True)
-        pts = [f.pts if f.pts is not None else f.best_effort_timestamp for f in self._c.decode(self._vs)]
+        pts = [f.pts if f.pts is not None else f.best_effort_timestamp for f in self._decoded()]
         if any(p is None for p in pts):
             raise ValueError(f"{self.path}: frames carry no timestamps; cannot index them exactly")
-        return sorted(pts), [0]
+        return sorted(pts), [0], len(pts)
 
     def __len__(self) -> int:
         return len(self._pts)
 
-    def _rgb(self, frame: av.VideoFrame) -> np.ndarray:
+    def _decoded(self):
+        """Frames from the current demux position on; damaged packets are skipped and noted."""
+        packets = self._c.demux(self._vs)
+        while True:
+            try:
+                pkt = next(packets)
+            except StopIteration:
+                return
+            except av.error.FFmpegError as e:
+                self._damage = e.strerror or str(e)
+                return
+            try:
+                frames = self._vs.decode(pkt)
+            except av.error.FFmpegError as e:
+                self._damage = e.strerror or str(e)
+                continue
+            yield from frames
+
+    def _rgb(self, frame: av.VideoFrame, t: int) -> np.ndarray:
         matrix, rng = _yuv_source(frame)
         rgb = self._sws.reformat(frame, format="rgb24", src_colorspace=matrix, dst_colorspace=matrix,
-                                 src_color_range=rng, dst_color_range=_RANGE_JPEG,
-                                 interpolation=_READ_FLAGS).to_ndarray()
-        w, h = self.info.width, self.info.height
-        if rgb.shape[0] != h or rgb.shape[1] != w:
-            rgb = np.ascontiguousarray(rgb[:h, :w])
+                                 src_color_range=rng, dst_color_range=RANGE_JPEG,
+                                 interpolation=READ_FLAGS).to_ndarray()
+        if self._crop is not None:
+            rgb = np.ascontiguousarray(rgb[:self._crop[1], :self._crop[0]])
+        rgb = self._orient.apply(rgb)
+        if not rgb.flags.c_contiguous:   # odd widths: rgb24 rows are padded to an aligned stride
+            rgb = np.ascontiguousarray(rgb)
+        if rgb.shape[:2] != (self.info.height, self.info.width):
+            raise ValueError(f"{self.path}: frame {t} is {rgb.shape[1]}x{rgb.shape[0]}, but the video starts at "
+                             f"{self.info.width}x{self.info.height}; mcflow needs one frame size: re-encode it "
+                             f"(e.g. ffmpeg -i {self.path.name} -vf scale={self.info.width}:{self.info.height} "
+                             f"fixed.mp4)")
         return rgb
 
     def _seek(self, k: int) -> None:
-        self._c.seek(self._pts[k], stream=self._vs, backward=True, any_frame=False)
-        self._gen = self._c.decode(self._vs)
+        try:
+            self._c.seek(self._pts[k], stream=self._vs, backward=True, any_frame=False)
+        except av.error.FFmpegError as e:
+            raise ValueError(f"{self.path}: cannot seek to frame {k} ({e.strerror or e}); "
+                             f"the file is damaged") from None
+        self._gen = self._decoded()
         self._cur, self._cur_idx = None, -1
 
-    def _decode_to(self, t: int) -> bool:
+    def _decode_to(self, t: int) -> tuple[bool, int | None]:
+        """Decode on until frame ``t``: (found, index of the first frame decoded, if any)."""
+        first = None
         for frame in self._gen:
             ts = frame.pts if frame.pts is not None else frame.best_effort_timestamp
             idx = self._at.get(ts)
             if idx is None:
                 continue
+            first = idx if first is None else first
             self._cur, self._cur_idx = frame, idx
             if idx >= t:
-                return idx == t
+                return idx == t, first
         self._gen = None
-        return False
+        return False, first
+
+    def _frame(self, t: int) -> av.VideoFrame:
+        if self._cur is not None and self._cur_idx == t:
+            return self._cur
+        ki = bisect.bisect_right(self._keys, t) - 1
+        seeked = self._gen is None or t < self._cur_idx or self._keys[ki] > self._cur_idx + 1
+        if seeked:
+            self._seek(self._keys[ki])
+        self._damage = None
+        blank = 0   # seeks after which nothing at all decoded
+        while True:
+            found, first = self._decode_to(t)
+            if found:
+                break
+            if not seeked:             # decoding on went wrong: start again from the keyframe
+                self._seek(self._keys[ki])
+                seeked = True
+                continue
+            # A demuxer may land past the target (its seek index is by dts): back off one keyframe.
+            # Anything else (frames before t came out, then t did not; or, twice, nothing at all)
+            # means t is not in the file: each try decodes to the end, so they stay few.
+            blank += first is None
+            if ki > 0 and (first is not None and first > t or first is None and blank < 2):
+                ki -= 1
+                self._seek(self._keys[ki])
+                continue
+            why = f": the file is damaged there ({self._damage})" if self._damage else ""
+            raise ValueError(f"{self.path}: frame {t} cannot be decoded{why}; repair or re-encode the file")
+        if self._cur.is_corrupt and not self._told_corrupt:
+            self._told_corrupt = True
+            message = f"{self.path}: frame {t} is damaged; it was decoded with its errors concealed and may show blocks"
+            if self._opening:
+                self.warnings.append(message)
+            else:
+                warn(message)
+        return self._cur
 
     def __getitem__(self, t: int) -> np.ndarray:
         t = int(t)
         if not 0 <= t < len(self._pts):
             raise IndexError(f"{self.path}: frame {t} out of range 0..{len(self._pts) - 1}")
-        if self._cur is not None and self._cur_idx == t:
-            return self._rgb(self._cur)
-        ki = bisect.bisect_right(self._keys, t) - 1
-        seeked = self._gen is None or t < self._cur_idx or self._keys[ki] > self._cur_idx + 1
-        if seeked:
-            self._seek(self._keys[ki])
-        # A demuxer may land past the target (its seek index is by dts): back off one keyframe at a time.
-        while not self._decode_to(t):
-            if seeked and ki == 0:
-                raise ValueError(f"{self.path}: frame {t} could not be decoded")
-            ki -= 1 if seeked else 0
-            self._seek(self._keys[ki])
-            seeked = True
-        return self._rgb(self._cur)
+        return self._rgb(self._frame(t), t)
 
     def __iter__(self):
         for t in range(len(self)):
@@ -251,190 +368,3 @@ class VideoReader:
 
     def __exit__(self, *exc):
         self.close()
-
-
-class Writer:
-    """A writer used in ``with``: closed (finished) on success, aborted (no file left) on error."""
-
-    def close(self) -> None:
-        raise NotImplementedError
-
-    def abort(self) -> None:
-        raise NotImplementedError
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, exc_type, exc, tb):
-        if exc_type is None:
-            self.close()
-        else:
-            self.abort()
-
-
-class _AtomicContainer(Writer):
-    """One video stream written to a temporary name next to ``path``; ``close`` fsyncs and renames."""
-
-    def __init__(self, path, width: int, height: int, fps: Fraction, time_base: Fraction | None,
-                 suffixes: tuple[str, ...]):
-        self.path = Path(path)
-        suffix = self.path.suffix.lower()
-        if suffix not in suffixes:
-            raise ValueError(f"{self.path}: unsupported video suffix {suffix!r}; use one of {', '.join(suffixes)}")
-        if not (isinstance(width, (int, np.integer)) and isinstance(height, (int, np.integer))
-                and width > 0 and height > 0):
-            raise ValueError(f"{self.path}: frame size must be positive integers, got {width}x{height}")
-        self.width, self.height = int(width), int(height)
-        self.fps = Fraction(fps)
-        if self.fps <= 0:
-            raise ValueError(f"{self.path}: fps must be positive, got {fps}")
-        if time_base is None:
-            # The 90 kHz MPEG clock when every frame lands on it (all common rates), else 1/fps.
-            time_base = Fraction(1, 90000) if (90000 / self.fps).denominator == 1 else 1 / self.fps
-        self.time_base = Fraction(time_base)
-        self.frames = 0
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._tmp = self.path.with_name(f".{self.path.stem}.tmp-{uuid.uuid4().hex[:12]}{self.path.suffix}")
-        fmt = _FORMATS[suffix]
-        options = {"fflags": "+bitexact"}  # no encoder/version strings, no random Matroska UIDs
-        if fmt in ("mp4", "mov"):
-            options |= {"movflags": "use_metadata_tags", "video_track_timescale": str(self.time_base.denominator)}
-        self._c = av.open(str(self._tmp), "w", format=fmt, options=options)
-        self._c.metadata[SIZE_KEY] = f"{self.width}x{self.height}"
-        self._sws = VideoReformatter()
-        self._open = True
-
-    def _add_video(self, codec: str, width: int, height: int, pix_fmt: str, options: dict, tags: bool):
-        s = self._c.add_stream(codec, rate=self.fps)
-        s.width, s.height, s.pix_fmt = width, height, pix_fmt
-        s.time_base = self.time_base
-        s.codec_context.time_base = self.time_base
-        if tags:
-            cc = s.codec_context
-            cc.colorspace, cc.color_primaries, cc.color_trc, cc.color_range = _BT709, _BT709, _BT709, _RANGE_MPEG
-        s.options = options
-        self._vs = s
-
-    def _encode(self, frame: av.VideoFrame) -> None:
-        frame.pts = round(self.frames / self.fps / self.time_base)
-        frame.time_base = self.time_base
-        for pkt in self._vs.encode(frame):
-            self._c.mux(pkt)
-        self.frames += 1
-        self._after_packets()
-
-    def _after_packets(self, final: bool = False) -> None:
-        pass
-
-    def close(self) -> None:
-        if not self._open:
-            return
-        if self.frames == 0:
-            self.abort()
-            raise ValueError(f"{self.path}: no frames were written")
-        try:
-            for pkt in self._vs.encode():
-                self._c.mux(pkt)
-            self._after_packets(final=True)
-            self._c.close()
-            with open(self._tmp, "rb+") as f:
-                os.fsync(f.fileno())
-            os.replace(self._tmp, self.path)
-            dfd = os.open(self.path.parent, os.O_RDONLY)
-            try:
-                os.fsync(dfd)
-            finally:
-                os.close(dfd)
-        except BaseException:
-            self.abort()
-            raise
-        self._open = False
-
-    def abort(self) -> None:
-        self._open = False
-        try:
-            self._c.close()
-        except Exception:  # noqa: BLE001 - a half-written container may fail to finish; it is dropped anyway
-            pass
-        self._tmp.unlink(missing_ok=True)
-
-
-    def __del__(self):
-        # Never closed (no `with`, an exception on the way): leave no hidden temporary file behind.
-        if getattr(self, "_open", False):
-            self.abort()
-
-    def _check(self, frame: np.ndarray, channels: int) -> np.ndarray:
-        frame = np.asarray(frame)
-        if frame.dtype != np.uint8 or frame.shape != (self.height, self.width, channels):
-            raise ValueError(f"{self.path}: expected a ({self.height}, {self.width}, {channels}) uint8 frame, "
-                             f"got {frame.shape} {frame.dtype}")
-        return frame
-
-
-class VideoWriter(_AtomicContainer):
-    """H.264 (libx264, yuv420p, BT.709 limited range, tagged) into .mp4/.mov/.mkv, atomically.
-
-    Frames are (H, W, 3) uint8 RGB. ``audio_from``: a file whose first audio stream is copied
-    packet for packet (same codec, time base and timestamps) into the output, if it has one.
-    """
-
-    def __init__(self, path, width, height, fps: Fraction, *, time_base: Fraction | None = None,
-                 audio_from: str | os.PathLike | None = None, crf: int = 18, preset: str = "medium"):
-        super().__init__(path, width, height, fps, time_base, (".mp4", ".m4v", ".mov", ".mkv"))
-        self._pw, self._ph = self.width + self.width % 2, self.height + self.height % 2
-        try:
-            # mbtree off: x264's macroblock-tree is float code whose SIMD variants round differently
-            # (output then depends on the CPU), and its AVX-512 path gave run-to-run differences on
-            # our VMs. Everything else in x264 is bit-exact, so the bytes are reproducible.
-            self._add_video("libx264", self._pw, self._ph, "yuv420p",
-                            {"crf": str(int(crf)), "preset": str(preset), "x264-params": "mbtree=0"}, tags=True)
-            self._audio_in = self._audio_out = self._audio_pkts = self._audio_next = None
-            if audio_from is not None:
-                self._open_audio(Path(audio_from))
-        except BaseException:
-            self.abort()
-            raise
-
-    def _open_audio(self, src: Path) -> None:
-        if not src.is_file():
-            raise FileNotFoundError(f"{src}: no such file to take audio from")
-        self._audio_in = av.open(str(src))
-        if not self._audio_in.streams.audio:
-            self._audio_in.close()
-            self._audio_in = None
-            return
-        ain = self._audio_in.streams.audio[0]
-        self._audio_out = self._c.add_stream_from_template(ain)
-        self._audio_pkts = (p for p in self._audio_in.demux(ain) if p.size > 0)
-        self._audio_next = next(self._audio_pkts, None)
-
-    def _after_packets(self, final: bool = False) -> None:
-        # Interleave: copy the audio packets that start before the video written so far.
-        until = float(self.frames / self.fps)
-        while self._audio_next is not None:
-            pkt = self._audio_next
-            ts = pkt.dts if pkt.dts is not None else pkt.pts
-            if not final and ts is not None and float(ts * pkt.time_base) >= until:
-                break
-            pkt.stream = self._audio_out
-            self._c.mux(pkt)
-            self._audio_next = next(self._audio_pkts, None)
-        if final and self._audio_in is not None:
-            self._audio_in.close()
-            self._audio_in = None
-
-    def write(self, frame: np.ndarray) -> None:
-        """Append one (H, W, 3) uint8 RGB frame."""
-        frame = self._check(frame, 3)
-        if (self._pw, self._ph) != (self.width, self.height):
-            frame = np.pad(frame, ((0, self._ph - self.height), (0, self._pw - self.width), (0, 0)), mode="edge")
-        vf = av.VideoFrame.from_ndarray(rgb_to_i420(frame), format="yuv420p")
-        vf.colorspace, vf.color_range = _BT709, _RANGE_MPEG
-        self._encode(vf)
-
-    def abort(self) -> None:
-        if getattr(self, "_audio_in", None) is not None:
-            self._audio_in.close()
-            self._audio_in = None
-        super().abort()

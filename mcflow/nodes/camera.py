@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
 from ..engine.node import File, Frames, Progress, node
+from ..engine.types import Range
 
 
 @node()
-def camera(frames: Frames, *, reference: int = 0, exclude: File | dict | None = None, max_corners: int = 1000,
-           ransac_px: float = 1.0, progress: Progress) -> Any:
+def camera(frames: Frames, *, reference: Annotated[int, Range(0, 99_999)] = 0, exclude: File | dict | None = None,
+           max_corners: Annotated[int, Range(16, 20_000)] = 1000,
+           ransac_px: Annotated[float, Range(0.05, 50)] = 1.0, progress: Progress) -> Any:
     """Homographies frame -> reference frame (Harris + LK, RANSAC, Levenberg-Marquardt, chained).
 
     `exclude`: outlines (the `track` node's format) of moving features, kept out of the estimate.
@@ -24,7 +26,7 @@ def camera(frames: Frames, *, reference: int = 0, exclude: File | dict | None = 
         from ..vision.outlines import load_outlines
 
         size = (int(frames.info["width"]), int(frames.info["height"]))
-        out = load_outlines(exclude, image_size=size)
+        out = load_outlines(exclude, image_size=size, clip_frames=n)
         mask = outline_exclusion(dict(out.features), out.frame, size)
     return estimate_camera(frames, reference=reference, exclude=mask, progress=progress,
                            max_corners=max_corners, ransac_px=ransac_px)

@@ -8,14 +8,13 @@ from ..engine.node import Frames, OutPath, node
 @node()
 def cue_diagram(frames: Frames, trails, sections, select, track, *, path: OutPath = "sections.png") -> dict:
     """Trails, smooth sections and the H-filter's choice side by side over the camera reference frame."""
-    import cv2
     import numpy as np
 
+    from ..atomic import write_image
     from ..cues.draw import draw_sections
 
     hom = np.asarray(track.homographies, np.float64)
     ref = int(np.argmin([np.abs(h - np.eye(3)).sum() for h in hom]))  # the frame the camera maps to itself
     img = draw_sections(frames.get(ref), trails, sections, select)
-    if not cv2.imwrite(str(path), cv2.cvtColor(img, cv2.COLOR_RGB2BGR)):
-        raise OSError(f"cannot write {path}")
+    write_image(path, img)
     return {"path": str(path), "width": int(img.shape[1]), "height": int(img.shape[0]), "reference": ref}

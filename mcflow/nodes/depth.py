@@ -19,12 +19,11 @@ def depth(track, *, picture: OutPath | None = None) -> Any:
     codes, graph, removed = depth_order(evidence, list(track.features))
     edges = sorted((a, b, int(d["weight"])) for a, b, d in graph.edges(data=True))
     if picture:
-        import cv2
 
+        from ..atomic import write_image
         from ..depth.draw import draw_graph
 
         img = draw_graph(graph, codes, removed)
-        if not cv2.imwrite(str(picture), cv2.cvtColor(img, cv2.COLOR_RGB2BGR)):
-            raise OSError(f"cannot write {picture}")
+        write_image(picture, img)
     return {"depth": codes, "edges": [list(e) for e in edges],
             "removed": [[a, b, int(w)] for a, b, w in removed]}

@@ -9,7 +9,8 @@ from ..engine.types import Range
 
 
 @node()
-def sections(trails, *, tolerance: Annotated[float, Range(0.05, 100)] = 1.0, min_speed: float = 0.5,
+def sections(trails, *, tolerance: Annotated[float, Range(0.05, 100)] = 1.0,
+             min_speed: Annotated[float, Range(0, 1000)] = 0.5,
              min_frames: Annotated[int, Range(2, 10000)] = 3, progress: Progress) -> Any:
     """Sections end where no conic fits within `tolerance` px RMS or the speed drops below `min_speed` px/frame."""
     from ..cues.model import TrailSet

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
+from typing import Annotated, Any
 
 from ..engine.hashing import hash_struct
 from ..engine.node import node
+from ..engine.types import Range
 
 
 @dataclass(frozen=True)
@@ -34,8 +35,9 @@ class SolidClip:
 
 
 @node()
-def solid(*, width: int = 64, height: int = 64, frames: int = 10, fps: float = 24.0,
-          color: list[int] = [0, 0, 0]) -> SolidClip:  # noqa: B006 - read-only default
+def solid(*, width: Annotated[int, Range(1, 16_384)] = 64, height: Annotated[int, Range(1, 16_384)] = 64,
+          frames: Annotated[int, Range(1, 100_000)] = 10, fps: Annotated[float, Range(0.1, 1000)] = 24.0,
+          color: list[Annotated[int, Range(0, 255)]] = [0, 0, 0]) -> SolidClip:  # noqa: B006 - read-only default
     """A clip of one solid RGB colour (0..255)."""
     if width < 1 or height < 1 or frames < 1:
         raise ValueError(f"a solid clip needs a positive size and frame count, got {width}x{height}x{frames}")

@@ -5,11 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from ..engine.code import module_hash
 from ..engine.hashing import hash_struct
 from ..engine.node import node
+from ..engine.types import Range
 
 
 @lru_cache(maxsize=4)
@@ -47,10 +48,12 @@ class SynthClip:
 
 
 @node()
-def synthetic(*, scene: Literal["bounce", "pendulum", "crossing"] = "bounce", width: int = 640,
-              height: int = 360, frames: int = 90, fps: float = 30.0, seed: int = 0,
-              camera: Literal["static", "pan", "panzoom"] = "static", lighting: float = 0.0,
-              noise: float = 0.0) -> SynthClip:
+def synthetic(*, scene: Literal["bounce", "pendulum", "crossing"] = "bounce",
+              width: Annotated[int, Range(32, 4096)] = 640, height: Annotated[int, Range(32, 4096)] = 360,
+              frames: Annotated[int, Range(1, 100_000)] = 90, fps: Annotated[float, Range(0.1, 1000)] = 30.0,
+              seed: Annotated[int, Range(0, 2**31 - 1)] = 0, camera: Literal["static", "pan", "panzoom"] = "static",
+              lighting: Annotated[float, Range(-0.99, 0.99)] = 0.0,
+              noise: Annotated[float, Range(0, 100)] = 0.0) -> SynthClip:
     """A synthetic scene (bounce, pendulum, crossing) with ground truth."""
     if width < 16 or height < 16 or frames < 1:
         raise ValueError(f"scene size {width}x{height}, {frames} frames is too small (need >= 16x16, >= 1 frame)")

@@ -3,20 +3,23 @@
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from ..engine.node import File, Frames, Progress, node
+from ..engine.node import Checkpoint, File, Frames, Progress, node
+from ..engine.types import Range
 
 
 @node()
 def track(frames: Frames, camera, *, outlines: File | dict | None = None, names: list[str] | None = None,
-          frame: int | None = None, shrink_wrap: bool = True, points: Literal["harris", "color"] = "harris",
-          threshold: float = 0.5, progress: Progress) -> Any:
+          frame: Annotated[int, Range(0, 99_999)] | None = None, shrink_wrap: bool = True,
+          points: Literal["harris", "color"] = "harris", threshold: Annotated[float, Range(0, 1)] = 0.5,
+          progress: Progress, checkpoint: Checkpoint) -> Any:
     """Per feature and frame an LCAT, contour, centroid, confidence and occluded flag, plus depth codes.
 
     `outlines`: a JSON file {"frame": F, "features": {NAME: [[x, y], ...]}}, a mask PNG (1..N ids; `names`,
     `frame`), or the same mapping inline; a `synthetic` source brings its own (frame 0) when omitted.
-    `shrink_wrap` fits each polygon to the feature's edges first.
+    `shrink_wrap` fits each polygon to the feature's edges first. Each finished feature is kept, so a run
+    killed half-way resumes from there.
     """
     from ..vision.outlines import load_outlines
     from ..vision.pipeline import track_clip
@@ -28,9 +31,7 @@ def track(frames: Frames, camera, *, outlines: File | dict | None = None, names:
             raise ValueError("param 'outlines' is required: outline each feature in one frame "
                              "(a JSON file, a mask PNG or an inline mapping)")
         outlines = {"frame": 0, "features": {k: v.tolist() for k, v in frames.scene().outlines.items()}}
-    out = load_outlines(outlines, names=names, frame=frame, image_size=size)
-    if not 0 <= out.frame < len(frames):
-        raise ValueError(f"the outlines are drawn on frame {out.frame}, outside the clip (0..{len(frames) - 1})")
+    out = load_outlines(outlines, names=names, frame=frame, image_size=size, clip_frames=len(frames))
     return track_clip(frames, camera.homographies, dict(out.features), out.frame,
                       fps=float(Fraction(info.get("fps") or "30/1")), shrink_wrap=shrink_wrap, points=points,
-                      threshold=threshold, progress=progress)
+                      threshold=threshold, progress=progress, checkpoint=checkpoint)

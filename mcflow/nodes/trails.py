@@ -9,7 +9,8 @@ from ..engine.types import Range
 
 
 @node()
-def trails(track, *, spacing: Annotated[float, Range(0.5, 50)] = 4.0, min_speed: float = 0.5,
+def trails(track, *, spacing: Annotated[float, Range(0.5, 50)] = 4.0,
+           min_speed: Annotated[float, Range(0, 1000)] = 0.5,
            min_length: Annotated[int, Range(2, 10000)] = 3) -> Any:
     """Trailing-edge samples every `spacing` px linked frame to frame; trails shorter than `min_length` dropped."""
     from ..cues.trails import clip_trails

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from fractions import Fraction
 from pathlib import Path
+from typing import Annotated
 
 from ..engine.node import Frames, OutPath, Progress, node
+from ..engine.types import Range
 
 
 def _rate(info: dict) -> tuple[Fraction, Fraction | None]:
@@ -15,8 +17,8 @@ def _rate(info: dict) -> tuple[Fraction, Fraction | None]:
 
 
 @node()
-def write_video(frames: Frames, *, path: OutPath = "out.mp4", crf: int = 18, audio: bool = True,
-                progress: Progress) -> dict:
+def write_video(frames: Frames, *, path: OutPath = "out.mp4", crf: Annotated[int, Range(0, 51)] = 18,
+                audio: bool = True, progress: Progress) -> dict:
     """Frames to an H.264 video (.mp4/.mov/.mkv) or a PNG folder (no suffix), keeping fps and audio."""
     from ..io import PngSequenceWriter, VideoWriter
 
@@ -33,7 +35,7 @@ def write_video(frames: Frames, *, path: OutPath = "out.mp4", crf: int = 18, aud
         writer = VideoWriter(out, w, h, fps, time_base=tb, crf=crf,
                              audio_from=info.get("audio") if audio else None)
     else:
-        writer = PngSequenceWriter(out)
+        writer = PngSequenceWriter(out, fps=fps)
     with writer, progress(n) as bar:
         for t in range(n):
             writer.write(first if t == 0 else frames.get(t))

@@ -13,7 +13,7 @@ from .tracks import TrackSet
 
 def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray], frame: int = 0, *,
                fps: float = 30.0, shrink_wrap: bool = True, points: str = "harris", threshold: float = 0.5,
-               progress=None) -> TrackSet:
+               progress=None, checkpoint=None) -> TrackSet:
     """Track the outlined features through a clip and order them by depth (Sec. 3.1-3.2).
 
     Parameters
@@ -28,6 +28,11 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
         The frame the outlines are drawn in.
     shrink_wrap : bool
         Fit each polygon to its feature's edges first (GrabCut); off, the polygon is the feature.
+    checkpoint : optional ``get(name)`` / ``put(name, value)`` store of finished parts
+        Each feature is shrink-wrapped and tracked on its own (the tracker never lets one
+        feature's estimate depend on another's, so this gives the same tracks as tracking them
+        together) and kept there once done: a run killed half-way resumes with the features
+        it had finished.
 
     Returns
     -------
@@ -35,9 +40,16 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
     """
     first = frames.get(frame)
     h, w = first.shape[:2]
-    polys = {k: wrap(first, p) if shrink_wrap else np.asarray(p, np.float32) for k, p in outlines.items()}
-    feats = track_features(frames, homographies, polys, frame, points=points, threshold=threshold,
-                           progress=progress)
+    feats = {}
+    for name, outline in outlines.items():
+        done = checkpoint.get(f"feature {name}") if checkpoint is not None else None
+        if done is None:
+            poly = wrap(first, outline) if shrink_wrap else np.asarray(outline, np.float32)
+            done = track_features(frames, homographies, {name: poly}, frame, points=points, threshold=threshold,
+                                  progress=progress)[name]
+            if checkpoint is not None:
+                checkpoint.put(f"feature {name}", done)
+        feats[name] = done
     evidence = occlusion_evidence(frames, homographies, feats, progress=progress)
     codes, _, _ = depth_order(evidence, list(feats))
     return TrackSet(fps=float(fps), width=int(w), height=int(h), homographies=np.asarray(homographies),

@@ -48,6 +48,31 @@ def t_copy(t, frames: Frame) -> object:
     LOG.append(("t_copy", t))
     return frames
 ''',
+    "t_warn": '''
+@node("t_warn")
+def t_warn(*, value: int = 1) -> dict:
+    from mcflow.log import warn
+
+    LOG.append("t_warn")
+    warn(f"value {value} looks odd")
+    return {"value": value}
+''',
+    "t_parts": '''
+from mcflow.engine.node import Checkpoint
+
+
+@node("t_parts")
+def t_parts(*, parts: int = 4, checkpoint: Checkpoint) -> dict:
+    done = []
+    for i in range(parts):
+        got = checkpoint.get(f"part{i}")
+        if got is None:
+            LOG.append(("t_parts", i))
+            got = {"square": i * i}
+            checkpoint.put(f"part{i}", got)
+        done.append(got["square"])
+    return {"squares": done}
+''',
 }
 
 

@@ -73,8 +73,9 @@ def test_layer_png_folder_alpha_roundtrip(tmp_path):
     with LayerWriter(tmp_path / "cue", W, H) as lw:
         for t in range(5):
             lw.write(_layer(t))
-    files = sorted(p.name for p in (tmp_path / "cue").iterdir())
+    files = sorted(p.name for p in (tmp_path / "cue").iterdir() if p.suffix == ".png")
     assert files == [f"{i:05d}.png" for i in range(5)]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cue"]  # no temporary folder left beside it
     frames = [cv2.cvtColor(cv2.imread(str(tmp_path / "cue" / n), cv2.IMREAD_UNCHANGED), cv2.COLOR_BGRA2RGBA)
               for n in files]
     _check_layers(frames, tol_colour=2, tol_alpha=0)
@@ -114,7 +115,9 @@ def test_layer_writer_rejects_bad_input(tmp_path):
 
 def test_davis_folder_reads_in_order():
     folder = DATA / "davis_soccerball" / "frames"
-    with open_frames(folder) as r:
+    with pytest.raises(ValueError, match=r"frame rate is unknown .*meta\.json says \"fps\": null.*--set NODE\.fps=30"):
+        open_frames(folder)  # DAVIS does not state its rate: no silent 24
+    with open_frames(folder, fps=24) as r:
         assert isinstance(r, ImageSequenceReader)
         assert (r.info.width, r.info.height, r.info.frames) == (854, 480, 48)
         assert r.info.fps == 24 and r.info.time_base == Fraction(1, 24) and r.info.audio is None
@@ -125,16 +128,17 @@ def test_davis_folder_reads_in_order():
         assert r.info.fps == Fraction(30000, 1001) and r.info.time_base == Fraction(1001, 30000)
 
 
-def test_natural_sort_and_skipped_files(tmp_path):
-    for i in (10, 2, 1, 33):
+def test_numeric_order_and_skipped_files(tmp_path):
+    for i in (10, 2, 1, 9, 8, 7, 6, 5, 4, 3, 11):
         cv2.imwrite(str(tmp_path / f"shot_{i}.png"), np.full((8, 10, 3), i, np.uint8))
     (tmp_path / "notes.txt").write_text("not an image")
     cv2.imwrite(str(tmp_path / ".hidden.png"), np.zeros((8, 10, 3), np.uint8))
     r = ImageSequenceReader(tmp_path, fps=12)
-    assert [p.name for p in r.files] == ["shot_1.png", "shot_2.png", "shot_10.png", "shot_33.png"]
-    assert [int(f[0, 0, 0]) for f in r] == [1, 2, 10, 33]
+    assert [p.name for p in r.files][:3] == ["shot_1.png", "shot_2.png", "shot_3.png"]
+    assert [p.name for p in r.files][-2:] == ["shot_10.png", "shot_11.png"]  # by number, not by text
+    assert [int(f[0, 0, 0]) for f in r] == list(range(1, 12))
     with pytest.raises(IndexError):
-        r[4]
+        r[11]
 
 
 def test_png_writer_roundtrip_atomic_and_stale_frames(tmp_path):
@@ -143,12 +147,15 @@ def test_png_writer_roundtrip_atomic_and_stale_frames(tmp_path):
     with PngSequenceWriter(out) as w:
         for f in frames:
             w.write(f)
-    with ImageSequenceReader(out) as r:
+    with ImageSequenceReader(out, fps=30) as r:
         assert len(r) == 6 and all(np.array_equal(r[t], frames[t]) for t in range(6))
-    # A shorter rerun leaves no stale frames behind and no temporary files.
+    # A shorter rerun over mcflow's own frames leaves no stale frames behind and no temporary files.
     info = VideoInfo(33, 21, 3, Fraction(25), Fraction(1, 25))
     assert write_video(out, frames[:3], info) == 3
-    assert sorted(p.name for p in out.iterdir()) == ["00000.png", "00001.png", "00002.png"]
+    assert sorted(p.name for p in out.iterdir()) == [".mcflow-frames.json", "00000.png", "00001.png", "00002.png"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["seq"]
+    with ImageSequenceReader(out) as r:
+        assert r.info.fps == 25 and r.fps_from == out / ".mcflow-frames.json"  # the rate it was written at
     with pytest.raises(ValueError, match=r"\(21, 33, 3\|4\)|expected"):
         with PngSequenceWriter(tmp_path / "bad", width=33, height=21) as w:
             w.write(frames[0])
@@ -185,7 +192,7 @@ def test_errors_name_the_path(tmp_path):
     cv2.imwrite(str(broken / "0.png"), np.zeros((8, 8, 3), np.uint8))
     (broken / "1.png").write_bytes(b"garbage")
     cv2.imwrite(str(broken / "2.png"), np.zeros((9, 8, 3), np.uint8))
-    r = ImageSequenceReader(broken)
+    r = ImageSequenceReader(broken, fps=24)
     with pytest.raises(ValueError, match=r"1\.png: not a readable image"):
         r[1]
     with pytest.raises(ValueError, match=r"2\.png: size 8x9 differs"):

@@ -78,8 +78,8 @@ def test_odd_frame_size_survives(tmp_path):
     out = _write(tmp_path / "odd.mp4", frames)
     with av.open(str(out)) as c:
         cc = c.streams.video[0].codec_context
-        assert (cc.width, cc.height) == (322, 242)
-        assert c.metadata["mcflow_size"] == "321x241"
+        assert (cc.width, cc.height, cc.pix_fmt) == (321, 241, "yuv444p")  # exact, no padding
+        assert "mcflow_size" not in c.metadata
     with VideoReader(out) as r:
         assert (r.info.width, r.info.height) == (w, h)
         for t, f in enumerate(r):
@@ -87,7 +87,7 @@ def test_odd_frame_size_survives(tmp_path):
             assert decode_index(f) == t
             assert np.abs(f[h // 2, -1].astype(int) - (250, 10, 10)).max() <= 4
             assert np.abs(f[-1, w // 2].astype(int) - (10, 10, 250)).max() <= 4
-            assert np.abs(f.astype(int) - frames[t]).mean() < 6  # lossy 4:2:0 of a sharp pattern
+            assert np.abs(f.astype(int) - frames[t]).mean() < 6  # lossy H.264 of a sharp pattern
 
 
 @pytest.mark.parametrize("suffix", [".mp4", ".mkv"])
@@ -126,7 +126,7 @@ def test_random_access_is_exact_and_sequential_never_seeks(tmp_path, monkeypatch
         real_seek = r._seek
         monkeypatch.setattr(r, "_seek", lambda k: (seeks.append(k), real_seek(k)))
         seq = [f.copy() for f in r]
-        assert seeks == [0]  # only the opening seek
+        assert seeks == []  # frame 0 was decoded when the file was opened; no seek since
         assert [decode_index(f) for f in seq] == list(range(40))
         order = list(range(40))
         random.Random(7).shuffle(order)

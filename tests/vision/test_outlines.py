@@ -133,8 +133,8 @@ def test_resample_closed_regular_arc_length():
     ([[10, 10], [50, 10], [30, True]], r"'ball'.*: point 2 is \[30, True\]"),
     ([[10, 10], [50, 10], [30, float("nan")]], r"'ball'.*: point 2"),
     ("around the ball", r"'ball'.* is str .*give a list of \[x, y\] points"),
-    ([[10, 10], [150, 10], [30, 40]], (r"'ball'.*: point 1 \(150, 10\) lies outside the 100x80 frame; "
-                                       r"keep every point within x 0..99, y 0..79")),
+    ([[10, 10], [150, 10], [30, 40]], (r"'ball'.*: point 1 \(150, 10\) is far outside the 100x80 frame; "
+                                       r"give points in the frame's pixels \(x 0..99, y 0..79")),
 ])
 def test_bad_outline_errors_name_the_feature(tmp_path, points, pattern):
     with pytest.raises(OutlineError, match=pattern):

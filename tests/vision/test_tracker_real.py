@@ -35,7 +35,7 @@ def soccer():
                 gt[int(r["frame"])] = float(r["cx"]), float(r["cy"])
     mask = cv2.imread(str(CLIP / "masks" / "00000.png"), cv2.IMREAD_UNCHANGED) > 0
     outline = _rough_outline(mask)
-    reader = open_frames(CLIP / "frames")
+    reader = open_frames(CLIP / "frames", fps=24)   # DAVIS states no rate (meta.json "fps": null)
     frames = Source(reader, T)
     hom = np.tile(np.eye(3), (T, 1, 1))   # the camera is static (sub-pixel shift)
     track = track_features(frames, hom, {"ball": shrink_wrap(frames.get(0), outline)}, 0)["ball"]

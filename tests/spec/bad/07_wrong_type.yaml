@@ -1,4 +1,4 @@
-# expect: 07_wrong_type.yaml:6: node 'source': param 'width' must be int, got 'wide'
+# expect: 07_wrong_type.yaml:6: node 'source': param 'width' must be int in [1, 16384], got 'wide'
 mcflow: 1
 nodes:
   source:

@@ -1,4 +1,4 @@
-# expect: 12_duplicate_node.yaml:5: duplicate key 'source'
+# expect: 12_duplicate_node.yaml:5: 'source' is given twice (also on line 4); keep one
 mcflow: 1
 nodes:
   source: {op: solid}

@@ -1,0 +1,4 @@
+# expect: not valid YAML
+mcflow: 1
+nodes:
+	source: {op: solid}

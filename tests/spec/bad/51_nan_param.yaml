@@ -1,0 +1,5 @@
+# expect: node 'render': param 'opacity' must be float in [0, 1], got nan; NaN and infinity are not accepted
+mcflow: 1
+nodes:
+  src: {op: solid}
+  render: {op: render, inputs: {frames: src, select: src, track: src}, params: {opacity: .nan}}

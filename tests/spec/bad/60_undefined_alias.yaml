@@ -1,0 +1,4 @@
+# expect (explain): alias '*defaults' has no anchor '&defaults' before it
+mcflow: 1
+nodes:
+  source: {op: solid, params: *defaults}
