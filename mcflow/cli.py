@@ -372,8 +372,8 @@ def _synth(args) -> int:
         w, h = (int(x) for x in args.size.lower().split("x"))
     except ValueError:
         raise UserError(f"--size {args.size!r}: expected WIDTHxHEIGHT, e.g. 640x360") from None
-    if not (16 <= w <= 4096 and 16 <= h <= 4096):
-        raise UserError(f"--size {args.size}: width and height must be 16..4096")
+    if not (32 <= w <= 4096 and 32 <= h <= 4096):
+        raise UserError(f"--size {args.size}: width and height must be 32..4096")
     if not (0 <= args.lighting <= 1 and 0 <= args.noise <= 64):
         raise UserError("--lighting must be 0..1 and --noise 0..64")
     store = _store(args)

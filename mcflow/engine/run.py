@@ -188,9 +188,12 @@ class Runner:
                                    f"param '{k}': file not found: {v} (relative paths start at {Path.cwd()})")
                 try:
                     out[k] = {"path": str(p), "content": self.store.file_hash(p)}
-                except (ValueError, OSError) as e:
+                except ValueError as e:   # a FIFO, socket or device: the message names it
                     raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
-                                   f"param '{k}': {getattr(e, 'strerror', None) or e}: {v}") from None
+                                   f"param '{k}': {e}") from None
+                except OSError as e:
+                    raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
+                                   f"param '{k}': cannot read {v}: {e.strerror or e}") from None
             elif kind == "out" and isinstance(v, str):
                 out[k] = str(Path(v).absolute())
             else:

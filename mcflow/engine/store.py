@@ -93,15 +93,17 @@ class Store:
 
     # -- the root ----------------------------------------------------------
     def is_cache(self) -> bool:
-        """Whether the root is an mcflow cache: it has the marker, or holds nothing but the
-        folders an mcflow cache has (one made before the marker existed)."""
+        """Whether the root is an mcflow cache: it has the marker, or it is one made before the
+        marker existed: nothing but an mcflow cache's folders, holding nothing but names of the
+        cache's own patterns, at least one entry among them."""
         if (self.root / MARKER).is_file():
             return True
         try:
             names = {p.name for p in self.root.iterdir()}
         except (FileNotFoundError, NotADirectoryError):
             return False
-        return bool(names) and names <= set(SUBDIRS) and all((self.root / n).is_dir() for n in names)
+        return (bool(names) and names <= set(SUBDIRS) and all((self.root / n).is_dir() for n in names)
+                and not self._foreign() and (any(self._blobs()) or any(True for _ in self.records())))
 
     def claim(self) -> None:
         """Make the root a cache (marker first), or refuse a folder that holds anything else."""

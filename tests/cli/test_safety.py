@@ -205,3 +205,32 @@ def test_synth_never_overwrites_a_file_it_did_not_write(workdir, capsys):
     assert (workdir / "clip.mp4").read_bytes() == b"someone's" and not (workdir / "outlines.json").exists()
     assert main(["synth", "bounce", "--frames", "3", "--size", "64x48", "-o", "b.mp4"]) == 0
     assert main(["synth", "bounce", "--frames", "3", "--size", "64x48", "-o", "b.mp4"]) == 0, "its own: replaced"
+
+
+def test_clean_leaves_a_folder_that_only_looks_like_a_cache(workdir, capsys):
+    d = workdir / "lookalike"
+    for sub in ("cas", "keys", "runs", "files", "tmp"):
+        (d / sub).mkdir(parents=True)
+        (d / sub / "mine.txt").write_text(sub)
+    assert main(["clean", "--cache", str(d)]) == 2
+    one_line_error(capsys, "is not an mcflow cache")
+    assert sorted(str(p.relative_to(d)) for p in d.rglob("*") if p.is_file()) == [
+        f"{sub}/mine.txt" for sub in ("cas", "files", "keys", "runs", "tmp")]
+
+
+def test_a_cache_made_before_the_marker_is_still_one(clip, workdir, capsys):
+    g = graph(workdir, "clip.mp4")
+    assert main(["run", str(g), "-q"]) == 0
+    (workdir / ".mcflow" / "mcflow-cache.json").unlink()   # as an older mcflow left it
+    capsys.readouterr()
+    assert main(["run", str(g), "-q"]) == 0
+    assert "all cached" in capsys.readouterr().err
+    assert main(["clean"]) == 0 and (workdir / ".mcflow" / "mcflow-cache.json").is_file()
+
+
+def test_the_output_may_not_overwrite_a_style_file(clip, workdir, capsys):
+    (workdir / "look.yaml").write_text("base: streaks\nstreak: {width: 3}\n")
+    g = graph(workdir, "clip.mp4")
+    g.write_text(g.read_text().replace("nodes:", "style: look.yaml\nnodes:"))
+    assert main(["run", str(g), "-o", "look.yaml"]) == 2
+    one_line_error(capsys, "would write over the style file look.yaml")
