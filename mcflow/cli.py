@@ -216,11 +216,11 @@ def _output_set(graph_path: Path, out: str | None) -> list[str]:
     return [f"{sinks[0]}.path={json.dumps(out)}"]
 
 
-def _place(path: str, who: str):
-    """A file the command itself writes (a report, an export, outlines), for the output checks."""
+def _place(path: str, who: str, folder: bool | None = False):
+    """A path the command itself writes (a report, an export, outlines: files), for the output checks."""
     from .engine.outputs import Place
 
-    return Place(Path(path).absolute(), who, folder=False)
+    return Place(Path(path).absolute(), who, folder=folder)
 
 
 def _write_owned(store, path: str, text: str) -> None:
@@ -377,7 +377,7 @@ def _synth(args) -> int:
     if not (0 <= args.lighting <= 1 and 0 <= args.noise <= 64):
         raise UserError("--lighting must be 0..1 and --noise 0..64")
     store = _store(args)
-    outs = [_place(args.output, "-o"), _place(args.outlines, "--outlines")]
+    outs = [_place(args.output, "-o", folder=None), _place(args.outlines, "--outlines")]
     outs += [_place(args.truth, "--truth")] if args.truth else []
     check_outputs(outs, [], cache=store.root, wrote=store.wrote)
     try:

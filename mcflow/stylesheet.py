@@ -40,21 +40,25 @@ def thumbnails(out_dir: str | Path, *, store=None, names: list[str] | None = Non
     The analysis (camera, track, trails, sections) is computed once and shared through the cache;
     only ``select`` onward reruns per preset.
     """
-    import cv2
+    import numpy as np
 
+    from .atomic import write_image
+    from .engine.outputs import Place, check_outputs
     from .engine.run import Runner
     from .engine.store import Store
     from .spec import load_graph
 
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     store = store if store is not None else Store()
-    import numpy as np
+    chosen = names or [n for n in preset_names() if renders_augmentation(n)]
+    # never over a picture of the user's: only new files, or thumbnails mcflow made before
+    check_outputs([Place((out / f"{n}.png").absolute(), f"the thumbnail {n}.png", folder=False) for n in chosen],
+                  [], cache=store.root, wrote=store.wrote)
 
     w, h = THUMB_SIZE
     sets = [f"source.frames={THUMB_FRAMES}"]
     written = []
-    for name in names or [n for n in preset_names() if renders_augmentation(n)]:
+    for name in chosen:
         graph = load_graph(data_dir("graphs") / "demo.yaml", [*sets, f"style={name}"])
         runner = Runner(graph, store, progress=not quiet)
         runner.run(["composite"])
@@ -66,8 +70,7 @@ def thumbnails(out_dir: str | Path, *, store=None, names: list[str] | None = Non
         x0 = int(np.clip(round(mid[0] - w / 2), 0, max(img.shape[1] - w, 0)))
         y0 = int(np.clip(round(mid[1] - h / 2), 0, max(img.shape[0] - h, 0)))
         img = np.ascontiguousarray(img[y0:y0 + h, x0:x0 + w])
-        path = out / f"{name}.png"
-        if not cv2.imwrite(str(path), cv2.cvtColor(img, cv2.COLOR_RGB2BGR)):
-            raise OSError(f"cannot write {path}")
+        path = write_image(out / f"{name}.png", img)
+        store.put_output(path, store.file_hash(path))
         written.append(path)
     return written

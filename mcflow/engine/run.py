@@ -178,22 +178,19 @@ class Runner:
             kind = path_kind(op.params[k].annotation)
             if kind == "file" and isinstance(v, str):
                 p = Path(v).absolute()
+                where = f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': param '{k}'"
                 try:
                     found = p.exists()
                 except OSError as e:   # a name too long for the filesystem, say
-                    raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
-                                   f"param '{k}': cannot use {v!r}: {e.strerror or e}") from None
+                    raise RunError(f"{where}: cannot use {v!r}: {e.strerror or e}") from None
                 if not found:
-                    raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
-                                   f"param '{k}': file not found: {v} (relative paths start at {Path.cwd()})")
+                    raise RunError(f"{where}: file not found: {v} (relative paths start at {Path.cwd()})")
                 try:
                     out[k] = {"path": str(p), "content": self.store.file_hash(p)}
                 except ValueError as e:   # a FIFO, socket or device: the message names it
-                    raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
-                                   f"param '{k}': {e}") from None
+                    raise RunError(f"{where}: {e}") from None
                 except OSError as e:
-                    raise RunError(f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': "
-                                   f"param '{k}': cannot read {v}: {e.strerror or e}") from None
+                    raise RunError(f"{where}: cannot read {v}: {e.strerror or e}") from None
             elif kind == "out" and isinstance(v, str):
                 out[k] = str(Path(v).absolute())
             else:
@@ -300,8 +297,11 @@ class Runner:
             out = op.fn(*args, **kwargs)
         blob = encode(out)
         refs = tuple(tuple(r) for r in out.__mcflow_refs__()) if hasattr(out, "__mcflow_refs__") else ()
-        extra = {k: v for k, v in (("warnings", said), ("reads", {p: self.content_of(p) for p in sorted(read)}))
-                 if v} or None
+        extra: dict = {}
+        if said:
+            extra["warnings"] = said
+        if read:
+            extra["reads"] = {p: self.content_of(p) for p in sorted(read)}
         if op.sink:
             outs = {}
             for k, p in op.params.items():
@@ -310,9 +310,9 @@ class Runner:
                     if Path(path).exists():   # an optional picture may be left out by the op
                         outs[path] = self.store.file_hash(path)
                         self.store.put_output(path, outs[path])
-            extra = {**(extra or {}), "outputs": outs}
+            extra["outputs"] = outs
         data = self.store.put_blob(blob)
-        self.store.put_record(Record(planned.key, data, "value", refs, extra))
+        self.store.put_record(Record(planned.key, data, "value", refs, extra or None))
         checkpoints.clear()
         self.data[name] = data
         rep.status = "computed"

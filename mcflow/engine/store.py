@@ -112,10 +112,14 @@ class Store:
         if self.root.exists() and not self.root.is_dir():
             raise NotACache(f"cache {self.root} is a file, not a folder; give a new or empty folder with --cache")
         if not (self.root / MARKER).is_file():
-            if self.root.is_dir() and any(self.root.iterdir()) and not self.is_cache():
+            legacy = self.root.is_dir() and any(self.root.iterdir())
+            if legacy and not self.is_cache():
                 raise NotACache(f"{self.root} is not an mcflow cache (it holds other files and no {MARKER}); "
                                 f"give a new or empty folder with --cache")
             self.root.mkdir(parents=True, exist_ok=True)
+            self._claimed = True   # what follows writes into the root
+            if legacy:
+                self._adopt_outputs()
             body = json.dumps({"mcflow": "cache", "version": RECORD_VERSION}).encode()
             tmp = self.root / f".{MARKER}.{os.getpid()}.{uuid.uuid4().hex[:8]}"
             tmp.write_bytes(body)
@@ -264,6 +268,15 @@ class Store:
         self._dir("files")
         self._atomic_write(memo, json.dumps({"stamp": stamp, "hash": digest}).encode())
         return digest
+
+    def _adopt_outputs(self) -> None:
+        """A cache made before outputs were recorded: its writers' records name the files they
+        wrote, with content hashes; those still as written are recorded as mcflow's."""
+        for _, body in self.records():
+            for path, digest in ((body.get("extra") or {}).get("outputs") or {}).items():
+                with contextlib.suppress(OSError, ValueError):
+                    if self.file_hash(path) == digest:
+                        self.put_output(path, digest)
 
     # -- what mcflow wrote outside the cache -------------------------------------
     def _output_path(self, path: Path) -> Path:

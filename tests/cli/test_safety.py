@@ -205,6 +205,9 @@ def test_synth_never_overwrites_a_file_it_did_not_write(workdir, capsys):
     assert (workdir / "clip.mp4").read_bytes() == b"someone's" and not (workdir / "outlines.json").exists()
     assert main(["synth", "bounce", "--frames", "3", "--size", "64x48", "-o", "b.mp4"]) == 0
     assert main(["synth", "bounce", "--frames", "3", "--size", "64x48", "-o", "b.mp4"]) == 0, "its own: replaced"
+    for _ in range(2):   # a folder of frames, made and then replaced
+        assert main(["synth", "bounce", "--frames", "3", "--size", "64x48", "-o", "pngs"]) == 0
+    assert sorted(p.name for p in (workdir / "pngs").glob("*.png")) == ["00000.png", "00001.png", "00002.png"]
 
 
 def test_clean_leaves_a_folder_that_only_looks_like_a_cache(workdir, capsys):
@@ -221,7 +224,10 @@ def test_clean_leaves_a_folder_that_only_looks_like_a_cache(workdir, capsys):
 def test_a_cache_made_before_the_marker_is_still_one(clip, workdir, capsys):
     g = graph(workdir, "clip.mp4")
     assert main(["run", str(g), "-q"]) == 0
-    (workdir / ".mcflow" / "mcflow-cache.json").unlink()   # as an older mcflow left it
+    (workdir / ".mcflow" / "mcflow-cache.json").unlink()   # as an older mcflow left it: no marker,
+    for p in (workdir / ".mcflow" / "outputs").iterdir():   # no record of its outputs but its writers'
+        p.unlink()
+    (workdir / ".mcflow" / "outputs").rmdir()
     capsys.readouterr()
     assert main(["run", str(g), "-q"]) == 0
     assert "all cached" in capsys.readouterr().err
@@ -234,3 +240,25 @@ def test_the_output_may_not_overwrite_a_style_file(clip, workdir, capsys):
     g.write_text(g.read_text().replace("nodes:", "style: look.yaml\nnodes:"))
     assert main(["run", str(g), "-o", "look.yaml"]) == 2
     one_line_error(capsys, "would write over the style file look.yaml")
+
+
+def test_thumbnails_never_replace_a_users_picture(workdir, capsys):
+    (workdir / "thumbs").mkdir()
+    (workdir / "thumbs" / "streaks.png").write_bytes(b"my own picture")
+    assert main(["styles", "--thumbnails", "thumbs"]) == 2
+    assert "the thumbnail streaks.png" in capsys.readouterr().err
+    assert (workdir / "thumbs" / "streaks.png").read_bytes() == b"my own picture"
+
+
+@pytest.mark.slow
+def test_a_thumbnail_is_rendered_and_replaced_on_a_rerun(workdir):
+    import cv2
+
+    from mcflow.engine.store import Store
+    from mcflow.stylesheet import THUMB_SIZE, thumbnails
+
+    store = Store(workdir / "cache")
+    [path] = thumbnails(workdir / "thumbs", store=store, names=["streaks"])
+    img = cv2.imread(str(path))
+    assert img.shape[:2] == THUMB_SIZE[::-1] and img.std() > 5
+    assert thumbnails(workdir / "thumbs", store=store, names=["streaks"]) == [path], "its own: replaced"
