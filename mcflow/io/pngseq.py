@@ -97,7 +97,7 @@ def _replaceable(folder: Path) -> dict | None:
     entries = set(os.listdir(folder))
     if not entries:
         return {}
-    refuse = f"; write into a new or empty folder, or move {{}} away"
+    refuse = "; write into a new or empty folder, or move {} away"
     if MANIFEST not in entries:
         raise ValueError(f"{folder}: holds files mcflow did not write ({_names(entries)})" + refuse.format("them"))
     try:

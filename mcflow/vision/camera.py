@@ -366,7 +366,7 @@ def outline_exclusion(outlines: dict[str, np.ndarray], frame: int, size: tuple[i
     outlines : dict of (N, 2) polygons, image pixels of ``frame``.
     size : (width, height) of the frames.
     """
-    from .outlines import polygon_mask
+    from .polygons import polygon_mask
 
     m = np.zeros((size[1], size[0]), np.uint8)
     for p in outlines.values():

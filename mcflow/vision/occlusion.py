@@ -19,7 +19,7 @@ import numpy as np
 
 from .lcat_fit import hs_image
 from .lcat import apply
-from .outlines import polygon_mask
+from .polygons import polygon_mask
 from .tracks import FeatureTrack
 
 _GRID_POINTS = 300      # interior sample points per feature (about)

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..depth.graph import depth_order
 from .occlusion import occlusion_evidence
-from .outlines import shrink_wrap as wrap
+from .polygons import shrink_wrap as wrap
 from .tracker import track_features
 from .tracks import TrackSet
 

@@ -29,7 +29,7 @@ from .colormodel import ColorModel, color_points
 from .kalman import LcatKalman
 from .lcat import apply, from_centered
 from .lcat_fit import FeatureModel, appearance_image, lcat_to_centered, ransac_lcat, sample
-from .outlines import polygon_mask
+from .polygons import polygon_mask
 from .tracks import FeatureTrack, polygon_centroid
 
 _GRID_POINTS = 200        # interior points of Eq. (2) per feature

@@ -1,8 +1,8 @@
 """read_video / write_video as graph nodes: a folder's rate and its sidecar, warnings kept with the result."""
+
 import json
 
 import av
-import pytest
 import yaml
 
 from mcflow.cli import main

@@ -13,7 +13,7 @@ from mcflow.io import VideoWriter, open_frames
 from mcflow.synth import make_scene
 from mcflow.vision.lcat_fit import hs_image
 from mcflow.vision.occlusion import occluded_points, occluder_of, occlusion_evidence
-from mcflow.vision.outlines import largest_contour, shrink_wrap, simplify_contour
+from mcflow.vision.polygons import largest_contour, shrink_wrap, simplify_contour
 from mcflow.vision.tracks import FeatureTrack
 from tests.vision.sources import Progress, Source
 

@@ -10,16 +10,8 @@ import numpy as np
 import pytest
 
 from mcflow.synth import make_scene
-from mcflow.vision.outlines import (
-    OutlineError,
-    Outlines,
-    first_crossing,
-    load_outlines,
-    polygon_area,
-    polygon_mask,
-    resample_closed,
-    shrink_wrap,
-)
+from mcflow.vision.outlines import OutlineError, Outlines, load_outlines
+from mcflow.vision.polygons import first_crossing, polygon_area, polygon_mask, resample_closed, shrink_wrap
 
 DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data"
 SOCCER = DATA / "davis_soccerball"

@@ -23,7 +23,7 @@ import pytest
 
 from mcflow.cli import main
 from mcflow.synth import make_scene
-from mcflow.vision.outlines import polygon_mask
+from mcflow.vision.polygons import polygon_mask
 from tests.vision import pngs
 
 W, H, T = 96, 64, 4

@@ -6,7 +6,7 @@ import pytest
 import mcflow.io as mio
 from mcflow.synth import make_scene
 from mcflow.vision.lcat import lcat_matrix
-from mcflow.vision.outlines import shrink_wrap
+from mcflow.vision.polygons import shrink_wrap
 from mcflow.vision.tracker import interpolate_occluded, track_features
 from tests.vision.sources import Progress, Source
 

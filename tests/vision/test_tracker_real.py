@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mcflow.io import open_frames
-from mcflow.vision.outlines import shrink_wrap
+from mcflow.vision.polygons import shrink_wrap
 from mcflow.vision.tracker import track_features
 from tests.vision.sources import Source
 
