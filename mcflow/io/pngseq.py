@@ -223,27 +223,18 @@ class PngSequenceWriter(Writer):
         self._entries.append({"name": name, "size": len(data), "xxh3_128": _digest_bytes(data)})
         self.frames += 1
 
-    def close(self) -> None:
-        if not self._open:
-            return
-        if self.frames == 0:
-            self.abort()
-            raise ValueError(f"{self.path}: no frames were written")
-        try:
-            fps = None if self.fps is None else f"{self.fps.numerator}/{self.fps.denominator}"
-            body = {"format": FORMAT, "version": VERSION, "fps": fps, "width": self.width, "height": self.height,
-                    "channels": self._channels, "frames": self._entries}
-            with open(self._tmp / MANIFEST, "x", encoding="utf-8") as f:
-                json.dump(body, f, indent=1, sort_keys=True)
-                f.flush()
-                os.fsync(f.fileno())
-            fsync_dir(self._tmp)
-            listed = _replaceable(self.path)   # again: the folder may have changed while frames were made
-            old = _swap_in(self._tmp, self.path)
-        except BaseException:
-            self.abort()
-            raise
-        self._open, self._swapped = False, True   # the temporary name may now hold the old set: abort keeps off
+    def _finish(self) -> None:
+        fps = None if self.fps is None else f"{self.fps.numerator}/{self.fps.denominator}"
+        body = {"format": FORMAT, "version": VERSION, "fps": fps, "width": self.width, "height": self.height,
+                "channels": self._channels, "frames": self._entries}
+        with open(self._tmp / MANIFEST, "x", encoding="utf-8") as f:
+            json.dump(body, f, indent=1, sort_keys=True)
+            f.flush()
+            os.fsync(f.fileno())
+        fsync_dir(self._tmp)
+        listed = _replaceable(self.path)   # again: the folder may have changed while frames were made
+        old = _swap_in(self._tmp, self.path)
+        self._swapped = True   # the temporary name may now hold the old set: abort keeps off it
         fsync_dir(self.path.parent)
         if old is not None:
             _remove_listed(old, listed or {}, self.path)
@@ -258,7 +249,3 @@ class PngSequenceWriter(Writer):
                 p.unlink()
         with contextlib.suppress(OSError):
             tmp.rmdir()
-
-    def __del__(self):
-        if getattr(self, "_open", False):
-            self.abort()

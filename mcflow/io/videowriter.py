@@ -45,13 +45,39 @@ def as_fps(fps, where: object = None) -> Fraction:
 
 
 class Writer:
-    """A writer used in ``with``: closed (finished) on success, aborted (no file left) on error."""
+    """A writer used in ``with``: closed (finished) on success, aborted (no file left) on error.
+
+    Subclasses set ``path``, count ``frames``, hold ``_open`` while writing and provide
+    ``_finish`` (make the output appear whole) and ``abort``; a writer dropped without being
+    closed is aborted, so no hidden temporary is left behind.
+    """
+
+    _open = False
+    frames = 0
 
     def close(self) -> None:
+        """Finish the output; with no frames written nothing appears (ValueError)."""
+        if not self._open:
+            return
+        if self.frames == 0:
+            self.abort()
+            raise ValueError(f"{self.path}: no frames were written")
+        try:
+            self._finish()
+        except BaseException:
+            self.abort()
+            raise
+        self._open = False
+
+    def _finish(self) -> None:
         raise NotImplementedError
 
     def abort(self) -> None:
         raise NotImplementedError
+
+    def __del__(self):
+        if getattr(self, "_open", False):
+            self.abort()
 
     def __enter__(self):
         return self
@@ -118,25 +144,15 @@ class AtomicContainer(Writer):
     def _after_packets(self, final: bool = False) -> None:
         pass
 
-    def close(self) -> None:
-        if not self._open:
-            return
-        if self.frames == 0:
-            self.abort()
-            raise ValueError(f"{self.path}: no frames were written")
-        try:
-            for pkt in self._vs.encode():
-                self._c.mux(pkt)
-            self._after_packets(final=True)
-            self._c.close()
-            with open(self._tmp, "rb+") as f:
-                os.fsync(f.fileno())
-            os.replace(self._tmp, self.path)
-            fsync_dir(self.path.parent)
-        except BaseException:
-            self.abort()
-            raise
-        self._open = False
+    def _finish(self) -> None:
+        for pkt in self._vs.encode():
+            self._c.mux(pkt)
+        self._after_packets(final=True)
+        self._c.close()
+        with open(self._tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.replace(self._tmp, self.path)
+        fsync_dir(self.path.parent)
 
     def abort(self) -> None:
         self._open = False
@@ -145,11 +161,6 @@ class AtomicContainer(Writer):
         except Exception:  # noqa: BLE001 - a half-written container may fail to finish; it is dropped anyway
             pass
         self._tmp.unlink(missing_ok=True)
-
-    def __del__(self):
-        # Never closed (no `with`, an exception on the way): leave no hidden temporary file behind.
-        if getattr(self, "_open", False):
-            self.abort()
 
     def _check(self, frame: np.ndarray, channels: int) -> np.ndarray:
         frame = np.asarray(frame)

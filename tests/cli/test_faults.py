@@ -137,7 +137,7 @@ def test_clean_during_a_run_waits_for_it(tmp_path, reference):
     proc = subprocess.Popen(mcflow("run", str(DEMO), "-q", *SMALL), cwd=tmp_path, env=ENV, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     keys = tmp_path / ".mcflow" / "keys"
-    assert wait_for(lambda: len(list(keys.glob("*/*.json"))) >= 2, 60), "the run got going"
+    assert wait_for(lambda: any(keys.glob("*/*.json")), 60), "the run got going"
     cleaned = run(tmp_path, "clean")
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err

@@ -16,7 +16,7 @@ import av
 import cv2
 import numpy as np
 
-from tests.io.conftest import index_frame
+from tests.io.conftest import encode_into, index_frame, mono, stamped
 
 W, H = 64, 48
 
@@ -38,22 +38,11 @@ def h264(path: Path, n: int = 40, *, w: int = W, h: int = H, fps=30, faststart: 
     if audio:
         a = c.add_stream("aac", rate=44100)
         a.layout = "mono"
-    for i in range(n):
-        vf = av.VideoFrame.from_ndarray(index_frame(i, w, h), format="rgb24").reformat(format="yuv420p")
-        vf.pts, vf.time_base = (pts[i] if pts is not None else i), tb
-        for p in s.encode(vf):
-            c.mux(p)
-    for p in s.encode():
-        c.mux(p)
+    encode_into(c, s, (stamped(av.VideoFrame.from_ndarray(index_frame(i, w, h), format="rgb24").reformat(
+        format="yuv420p"), pts[i] if pts is not None else i, tb) for i in range(n)))
     if audio:
-        snd = np.zeros((1, 1024), np.float32)
-        for k in range(int(n / fps * 44100) // 1024):
-            af = av.AudioFrame.from_ndarray(snd, format="fltp", layout="mono")
-            af.sample_rate, af.pts, af.time_base = 44100, k * 1024, Fraction(1, 44100)
-            for p in a.encode(af):
-                c.mux(p)
-        for p in a.encode():
-            c.mux(p)
+        encode_into(c, a, (stamped(mono(np.zeros((1, 1024)), 44100), k * 1024, Fraction(1, 44100))
+                           for k in range(int(n / fps * 44100) // 1024)))
     c.close()
     return path
 
@@ -120,13 +109,7 @@ def audio_only(d: Path) -> Path:
     c = av.open(str(p), "w")
     a = c.add_stream("aac", rate=44100)
     a.layout = "mono"
-    for k in range(20):
-        af = av.AudioFrame.from_ndarray(np.zeros((1, 1024), np.float32), format="fltp", layout="mono")
-        af.sample_rate, af.pts, af.time_base = 44100, k * 1024, Fraction(1, 44100)
-        for pkt in a.encode(af):
-            c.mux(pkt)
-    for pkt in a.encode():
-        c.mux(pkt)
+    encode_into(c, a, (stamped(mono(np.zeros((1, 1024)), 44100), k * 1024, Fraction(1, 44100)) for k in range(20)))
     c.close()
     return p
 
@@ -174,13 +157,8 @@ def _mjpeg_mp4(path: Path) -> Path:
     c = av.open(str(path), "w")
     s = c.add_stream("mjpeg", rate=30)
     s.width, s.height, s.pix_fmt = W, H, "yuvj420p"
-    for i in range(3):
-        vf = av.VideoFrame.from_ndarray(index_frame(i, W, H), format="rgb24").reformat(format="yuvj420p")
-        vf.pts, vf.time_base = i, Fraction(1, 30)
-        for p in s.encode(vf):
-            c.mux(p)
-    for p in s.encode():
-        c.mux(p)
+    encode_into(c, s, (stamped(av.VideoFrame.from_ndarray(index_frame(i, W, H), format="rgb24").reformat(
+        format="yuvj420p"), i, Fraction(1, 30)) for i in range(3)))
     c.close()
     return path
 
@@ -191,13 +169,8 @@ def absurd_size(d: Path) -> Path:
     c = av.open(str(p), "w")
     s = c.add_stream("rawvideo", rate=30)
     s.width, s.height, s.pix_fmt = W, H, "bgr24"
-    for i in range(2):
-        vf = av.VideoFrame.from_ndarray(index_frame(i, W, H)[..., ::-1].copy(), format="bgr24")
-        vf.pts, vf.time_base = i, Fraction(1, 30)
-        for pkt in s.encode(vf):
-            c.mux(pkt)
-    for pkt in s.encode():
-        c.mux(pkt)
+    encode_into(c, s, (stamped(av.VideoFrame.from_ndarray(index_frame(i, W, H)[..., ::-1].copy(), format="bgr24"),
+                               i, Fraction(1, 30)) for i in range(2)))
     c.close()
     b = bytearray(p.read_bytes())
     for tag, offset, sign in ((b"avih", 40, 1), (b"strf", 12, -1)):   # dwWidth/dwHeight; biWidth/biHeight (top-down)

@@ -60,25 +60,14 @@ def make_clip(path, n=20, w=64, h=48, fps=Fraction(30), *, audio=True, gop=None,
     if audio:
         a = c.add_stream("aac", rate=sample_rate)
         a.layout = "mono"
-    for i in range(n):
-        vf = av.VideoFrame.from_ndarray(frame(i, w, h), format="rgb24")
-        vf = vf.reformat(format="yuv420p", src_colorspace=matrix, dst_colorspace=matrix,
-                         src_color_range=2, dst_color_range=1)
-        vf.pts, vf.time_base = i, 1 / Fraction(fps)
-        for p in v.encode(vf):
-            c.mux(p)
-    for p in v.encode():
-        c.mux(p)
+    encode_into(c, v, (stamped(av.VideoFrame.from_ndarray(frame(i, w, h), format="rgb24").reformat(
+        format="yuv420p", src_colorspace=matrix, dst_colorspace=matrix, src_color_range=2, dst_color_range=1),
+        i, 1 / Fraction(fps)) for i in range(n)))
     if audio:
         t = np.arange(int(n / fps * sample_rate)) / sample_rate
         snd = (0.3 * np.sin(2 * np.pi * 440 * t)).astype(np.float32)
-        for k in range(0, len(snd), 1024):
-            af = av.AudioFrame.from_ndarray(np.ascontiguousarray(snd[None, k:k + 1024]), format="fltp", layout="mono")
-            af.sample_rate, af.pts, af.time_base = sample_rate, k, Fraction(1, sample_rate)
-            for p in a.encode(af):
-                c.mux(p)
-        for p in a.encode():
-            c.mux(p)
+        encode_into(c, a, (stamped(mono(snd[None, k:k + 1024], sample_rate), k, Fraction(1, sample_rate))
+                           for k in range(0, len(snd), 1024)))
     c.close()
     return path
 
@@ -103,3 +92,24 @@ def source_mp4() -> Path:
     if not p.is_file():
         pytest.fail(f"test data missing: {p}")
     return p
+
+
+def encode_into(container, stream, frames) -> None:
+    """Encode PyAV frames (video or audio) into ``stream`` of ``container``, then flush the encoder."""
+    for f in frames:
+        for p in stream.encode(f):
+            container.mux(p)
+    for p in stream.encode():
+        container.mux(p)
+
+
+def stamped(frame, pts: int, time_base: Fraction):
+    """``frame`` (a PyAV video or audio frame) with its timestamp set."""
+    frame.pts, frame.time_base = pts, time_base
+    return frame
+
+
+def mono(samples, rate: int):
+    af = av.AudioFrame.from_ndarray(np.ascontiguousarray(samples, np.float32), format="fltp", layout="mono")
+    af.sample_rate = rate
+    return af

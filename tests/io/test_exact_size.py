@@ -8,7 +8,7 @@ from av.video.reformatter import Interpolation
 
 from mcflow.io import VideoReader, VideoWriter
 from mcflow.io.yuv import rgb_to_yuv444
-from tests.io.conftest import PATCHES, patch_centres, patch_frame
+from tests.io.conftest import PATCHES, encode_into, patch_centres, patch_frame, stamped
 
 READ = Interpolation.BILINEAR | Interpolation.ACCURATE_RND | Interpolation.FULL_CHR_H_INT
 
@@ -92,13 +92,8 @@ def test_older_padded_files_are_still_cropped(tmp_path):
     s = c.add_stream("libx264", rate=30)
     s.width, s.height, s.pix_fmt = 322, 242, "yuv420p"
     img = np.pad(patch_frame(321, 241), ((0, 1), (0, 1), (0, 0)), mode="edge")
-    for i in range(2):
-        vf = av.VideoFrame.from_ndarray(img, format="rgb24").reformat(format="yuv420p")
-        vf.pts, vf.time_base = i, Fraction(1, 30)
-        for p in s.encode(vf):
-            c.mux(p)
-    for p in s.encode():
-        c.mux(p)
+    encode_into(c, s, (stamped(av.VideoFrame.from_ndarray(img, format="rgb24").reformat(format="yuv420p"),
+                               i, Fraction(1, 30)) for i in range(2)))
     c.close()
     with VideoReader(path) as r:
         assert (r.info.width, r.info.height) == (321, 241)
