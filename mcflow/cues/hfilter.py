@@ -14,7 +14,6 @@ the section concerned could otherwise be the next one chosen. Nothing is cached 
 
 from __future__ import annotations
 
-import bisect
 import heapq
 import math
 from collections.abc import Sequence
@@ -27,6 +26,10 @@ from mcflow.cues.model import SectionSet, Selection, SmoothSection
 # on the line; at this odd phase no round coordinate does (at phase 0 an integer one, e.g. the
 # edge y = 30 of a horizontal stroke, would gain or lose a whole line of area).
 _PHASE = 0.5123
+# Above this many point pairs, proximity is tested with a k-d tree rather than a distance table.
+_DENSE_PAIRS = 1 << 16
+# Frames per block of the index of which sections live when.
+_BLOCK = 16
 
 
 def section_terms(section: SmoothSection) -> tuple[float, float, float, float]:
@@ -150,6 +153,22 @@ class _Geom:
         return min(x0[i:j]), min(y0[i:j]), max(x1[i:j]), max(y1[i:j])
 
 
+def _apart(p: np.ndarray, q: np.ndarray, reach: float) -> bool:
+    """True when no point of ``p`` (n, 2) lies within ``reach`` of a point of ``q`` (m, 2).
+
+    All n m distances for small sets; a k-d tree of ``q`` beyond, so that two long strokes cost
+    O((n + m) log m) time and O(n + m) memory rather than an n-by-m table.
+    """
+    if len(p) * len(q) <= _DENSE_PAIRS:
+        d2 = (p[:, None, 0] - q[None, :, 0]) ** 2 + (p[:, None, 1] - q[None, :, 1]) ** 2
+        return bool(d2.min() > reach * reach)
+    from scipy.spatial import cKDTree
+
+    # nearest neighbours are exact: the same answer as the table, whatever the sizes
+    dist, _ = cKDTree(q).query(p, k=1)
+    return bool(dist.min() > reach)
+
+
 def _union_sorted(lo: np.ndarray, hi: np.ndarray) -> float:
     """Total length of a union of intervals [lo, hi] given in order of ``lo``."""
     if len(lo) == 0:
@@ -178,9 +197,8 @@ def _overlap(a: _Geom, b: _Geom, lat: _Lattice) -> float:
     # than w + 2 (step - 1) c prove the strokes disjoint.
     step = 1 + int(r / (2 * c))
     sl_a, sl_b = slice(ka[0], ka[1] + 1, step), slice(kb[0], kb[1] + 1, step)
-    dx = a.xy[0][sl_a][:, None] - b.xy[0][sl_b][None, :]
-    dy = a.xy[1][sl_a][:, None] - b.xy[1][sl_b][None, :]
-    if (dx * dx + dy * dy).min() > (2 * r + 2 * (step - 1) * c) ** 2:
+    if _apart(np.stack([a.xy[0][sl_a], a.xy[1][sl_a]], 1), np.stack([b.xy[0][sl_b], b.xy[1][sl_b]], 1),
+              2 * r + 2 * (step - 1) * c):
         return 0.0
     # Cut across the strokes' longer extent: a line along a stroke would see its edges only
     # where they cross lines, which for a stroke parallel to them quantises its width to c.
@@ -311,21 +329,26 @@ def h_filter(
     for _, i in heap:
         candidates[i] = True
 
-    order = sorted(range(n), key=lambda i: (geoms[i].t0, i))
-    t0_sorted = [geoms[i].t0 for i in order]
-    longest = max(g.t1 - g.t0 for g in geoms)
+    # candidates by the blocks of _BLOCK frames they live in: those co-existing with a section are
+    # found among the blocks it spans, so the search costs what co-exists, however long the clip
+    # or its longest section
+    blocks: dict[int, list[int]] = {}
+    for i in range(n):
+        if candidates[i]:
+            for k in range(geoms[i].t0 // _BLOCK, geoms[i].t1 // _BLOCK + 1):
+                blocks.setdefault(k, []).append(i)
 
     def gain(i: int) -> float:
         return base[i] - delta * omega[i]
 
     def register(y: int) -> None:
-        # candidates co-existing with y (t0 <= y.t1 and t1 >= y.t0): no duration exceeds
-        # `longest`, so they start within [y.t0 - longest, y.t1]
         gy = geoms[y]
-        lo = bisect.bisect_left(t0_sorted, gy.t0 - longest)
-        hi = bisect.bisect_right(t0_sorted, gy.t1)
-        for i in order[lo:hi]:
-            if not (alive[i] and candidates[i] and geoms[i].t1 >= gy.t0) or _boxes_apart(geoms[i], gy, w):
+        near: set[int] = set()
+        for k in range(gy.t0 // _BLOCK, gy.t1 // _BLOCK + 1):
+            near.update(blocks.get(k, ()))
+        for i in sorted(near):
+            gi = geoms[i]
+            if not (alive[i] and gi.t0 <= gy.t1 and gi.t1 >= gy.t0) or _boxes_apart(gi, gy, w):
                 continue
             if lazy:
                 pending[i].append(y)

@@ -82,28 +82,39 @@ def _score(kind: str, dist: np.ndarray) -> float:
     return float(np.sqrt(np.sum(dist * dist) / spare)) if spare > 0 else np.inf
 
 
-def _choose(pts: np.ndarray, tolerance: float):
+def _choose(pts: np.ndarray, tolerance: float, grown: tuple[str, tuple]):
     """The model of a finished section: the kind with the lower noise estimate, the parabola kept on
-    near ties (the ellipse must be 10 % better); kinds within tolerance first."""
+    near ties (the ellipse must be 10 % better), among the fits within tolerance.
+
+    ``grown`` is ``(kind, fast fit)``, the fit that let the section reach its last point. A precise
+    refit replaces it when it too is within tolerance; when it is not (a refit without the growth's
+    hint can land on another, worse minimum, e.g. a needle-thin ellipse whose two sides straddle
+    jittery points and whose arc between the end points runs thousands of px round its tip), the
+    grown fit stays, re-projected precisely. So every section's model passes the tests it was grown
+    by, and its curve is as long as the motion it describes.
+    """
     fits = {"parabola": _fit("parabola", pts, precise=True)}
     direct = _fit("ellipse", pts, precise=False)
     par_ok = fits["parabola"] is not None and _passes(fits["parabola"], tolerance)
     # refining the ellipse only lowers its residual a little: skip it when it cannot win
     if direct is not None and not (par_ok and _score("ellipse", direct[1]) >= _score("parabola", fits["parabola"][1])):
         fits["ellipse"] = _fit("ellipse", pts, precise=True)
-    fits = {kind: fit for kind, fit in fits.items() if fit is not None}
-    within = {kind: fit for kind, fit in fits.items() if _passes(fit, tolerance)}
+    within = {kind: fit for kind, fit in fits.items() if fit is not None and _passes(fit, tolerance)}
+    kind, fit = grown
+    if kind not in within:
+        within[kind] = (fit[0], *project(kind, fit[0], pts))
     best = None
-    for kind, (params, dist, arc, _) in (within or fits).items():
+    for kind, (params, dist, arc, _) in within.items():
         score = _score(kind, dist)
         if best is None or score < _TIE * best[0]:
             best = (score, kind, params, dist, arc)
     return best[1:]
 
 
-def _section(trail: Trail, index: int, i: int, j: int, tolerance: float, samples: int) -> SmoothSection:
+def _section(trail: Trail, index: int, i: int, j: int, tolerance: float, samples: int,
+             grown: tuple[str, tuple]) -> SmoothSection:
     pts = np.asarray(trail.points[i : j + 1], np.float64)
-    kind, params, dist, arc = _choose(pts, tolerance)
+    kind, params, dist, arc = _choose(pts, tolerance, grown)
     curve = curve_between(kind, params, pts[0], pts[-1], samples, through=pts)
     # each point's foot, as a fraction of the way along G; from the feet themselves rather than
     # the nearest polyline vertex, so an ellipse travelled more than once round stays in order
@@ -184,6 +195,7 @@ def smooth_sections(
 
     order = ["parabola", "ellipse"]
     hint: dict[int, float] = {}  # section start -> phi of its last parabola that fitted
+    grown: dict[tuple[int, int], tuple[str, tuple]] = {}  # (start, end) -> the fit that passed
 
     def ok(i: int, j: int) -> bool:
         if slow[j + 1] - slow[i] > 0:
@@ -192,6 +204,7 @@ def smooth_sections(
         for kind in list(order):
             fit = _first_fit(kind, window, hint.get(i), len(window) <= 3 * min_frames, tolerance)
             if fit is not None:
+                grown[i, j] = (kind, fit)
                 if kind == "parabola":
                     hint[i] = float(fit[0][2])
                 # neighbouring windows are usually the same kind of motion: try this kind first
@@ -224,7 +237,8 @@ def smooth_sections(
         while bad is not None and bad - good > 1:
             mid = (good + bad) // 2
             good, bad = (mid, bad) if ok(i, mid) else (good, mid)
-        out.append(_section(trail, trail_index, i, good, tolerance, samples))
+        out.append(_section(trail, trail_index, i, good, tolerance, samples, grown[i, good]))
+        grown.clear()
         i, guess = good, good - i
     return out
 

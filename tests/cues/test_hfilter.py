@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from mcflow.cues import hfilter
 from mcflow.cues.hfilter import h_filter, overlap_area, section_terms, select_sections
 from mcflow.cues.model import SectionSet, Selection, SmoothSection
 
@@ -267,3 +269,55 @@ def test_overlap_is_symmetric_and_bounded(a, b, w):
     length = float(np.linalg.norm(np.diff(a.curve, axis=0), axis=1).sum())
     assert area_a <= (length * w + math.pi * w * w / 4) * 1.05
     assert area_a >= math.pi * w * w / 4 * 0.95
+
+
+def long_crowd(seed: int, n: int) -> list[SmoothSection]:
+    """Long and short sections mixed: zig-zag strokes up to thousands of px long, living up to
+    300 frames, among short ones, in a 200 px box, spread over 600 frames."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n):
+        long = i % 4 == 0
+        p = rng.uniform(0.0, 200.0, (int(rng.integers(12, 40)) if long else 3, 2))
+        t0 = int(rng.integers(0, 600))
+        t1 = t0 + (int(rng.integers(100, 300)) if long else int(rng.integers(2, 25)))
+        s = np.sort(rng.uniform(0.0, 1.0, t1 - t0 + 1))
+        s[0], s[-1] = 0.0, 1.0
+        out.append(section(p, t0, t1, s=s, curvature=rng.uniform(0, 0.1), hull_dist=rng.uniform(0, 5), trail=i))
+    return out
+
+
+@pytest.mark.parametrize("delta", [0.01, -0.002])
+def test_long_sections_match_literal_evaluation(delta):
+    sections = long_crowd(5, 28)
+    weights = {**DEFAULTS, "delta": delta, "lower_bound": 3.0}
+    expected = reference_filter(sections, **weights)
+    picked = h_filter(sections, **weights)
+    assert [i for i, _ in picked] == [i for i, _ in expected]
+    assert [g for _, g in picked] == pytest.approx([g for _, g in expected], abs=1e-6)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_proximity_by_tree_and_by_table_agree(seed, monkeypatch):
+    """Long strokes are tested for proximity with a k-d tree, short ones with a distance table:
+    the two give the same selection, bit for bit."""
+    sections = long_crowd(seed, 60)
+    weights = {**DEFAULTS, "delta": 0.05, "w": 12.0, "lower_bound": 1.0}
+    monkeypatch.setattr(hfilter, "_DENSE_PAIRS", 1 << 62)
+    table = h_filter(sections, **weights)
+    monkeypatch.setattr(hfilter, "_DENSE_PAIRS", 0)
+    tree = h_filter(sections, **weights)
+    assert table == tree and len(tree) > 5
+
+
+def test_overlap_of_very_long_strokes_stays_small_in_memory():
+    """Two strokes some 50,000 px long whose boxes overlap over 300 shared frames but which stay
+    100 px apart: a zig-zag inside a square and a loop round it, wound 30 times. A table of their
+    disc centres' distances would hold some 10^8 entries (gigabytes); the tree answers without."""
+    zig = np.stack([np.tile([0.0, 200.0], 120), np.tile(np.linspace(0.0, 200.0, 120), 2)], 1)
+    loop = np.tile([[-100.0, -100.0], [300.0, -100.0], [300.0, 300.0], [-100.0, 300.0]], (30, 1))
+    a, b = section(zig, 0, 300), section(loop, 0, 300)
+    dense = [replace(x, curve=np.asarray(pts, np.float64)) for x, pts in ((a, zig), (b, loop))]
+    assert overlap_area(dense[0], dense[1], 12.0) == 0.0
+    lengths = [np.linalg.norm(np.diff(x.curve, axis=0), axis=1).sum() for x in dense]
+    assert min(lengths) > 40_000

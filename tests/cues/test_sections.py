@@ -191,3 +191,39 @@ def test_300_point_trail_segments_fast():
         smooth_sections(tr, 0)
         best = min(best, time.perf_counter() - start)
     assert best < 0.05
+
+
+
+def curve_length(sec) -> float:
+    return float(np.linalg.norm(np.diff(np.asarray(sec.curve), axis=0), axis=1).sum())
+
+
+def assert_curves_follow_the_motion(secs):
+    for s in secs:
+        path = float(np.linalg.norm(np.diff(s.points, axis=0), axis=1).sum())
+        assert curve_length(s) <= 1.5 * path + 6.0 * len(s.points), (s.kind, s.params, s.t0, s.t1)
+
+
+# Seven tracked points of a slowly drifting box corner (synthetic crossing clip, 600 frames, pan):
+# 1-px jitter on a 0.6 px/frame drift. The precise ellipse refit of this window is a needle
+# (a = 61 000 px, b = 0.57 px) whose two sides straddle the points; its arc from the first to the
+# last foot ran 241 628 px round the tip, and the H-filter's overlap measure needed 17 GB for it.
+NEEDLE_WINDOW = [[234.43, 223.03], [236.05, 220.25], [233.06, 223.46], [229.49, 225.51],
+                 [229.78, 224.34], [229.41, 224.1], [228.19, 224.94]]
+
+
+def test_a_window_that_refits_to_a_needle_keeps_the_fit_it_grew_by():
+    secs = smooth_sections(trail(NEEDLE_WINDOW), 0, tolerance=1.0, min_speed=0.5, min_frames=3)
+    assert len(secs) == 1
+    assert_curves_follow_the_motion(secs)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_jittery_slow_trail_gets_curves_as_long_as_its_motion(seed):
+    """A slow drift under tracking jitter: a section's curve is the motion it describes."""
+    rng = np.random.default_rng(seed)
+    k = np.arange(200, dtype=np.float64)
+    pts = np.stack([260 - 0.8 * k, 222 + 0.05 * k], 1) + rng.normal(0, 1.2, (200, 2))
+    secs = smooth_sections(trail(pts), 0, tolerance=1.0, min_speed=0.5, min_frames=3)
+    assert secs
+    assert_curves_follow_the_motion(secs)
