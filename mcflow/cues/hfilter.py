@@ -7,15 +7,19 @@ maximises the bracket of Eq. (3),
 
 and stops when the best bracket falls below a lower bound. ``omega`` is the largest overlap area
 between ``x`` and any chosen section, both drawn as strokes of width ``w`` over the frames they
-share. Only sections that co-exist in time are ever compared, so the cost grows with the number of
-sections, not with its square; with a penalty (``delta >= 0``) an overlap is measured only when
-the section concerned could otherwise be the next one chosen. Nothing is cached across calls.
+share. Only sections that co-exist in time are ever compared (found through an index of 16-frame
+blocks), so the cost grows with the number of sections, not with its square; with a penalty
+(``delta >= 0``) an overlap is measured only when the section concerned could otherwise be the
+next one chosen. Memory is bounded too: two long strokes are tested for proximity with a k-d tree
+rather than a table of all their distances, and the strokes' cuts are held for reuse up to a
+fixed budget. Nothing is cached across calls.
 """
 
 from __future__ import annotations
 
 import heapq
 import math
+from collections import OrderedDict
 from collections.abc import Sequence
 
 import numpy as np
@@ -30,6 +34,8 @@ _PHASE = 0.5123
 _DENSE_PAIRS = 1 << 16
 # Frames per block of the index of which sections live when.
 _BLOCK = 16
+# Stroke cuts kept for reuse across pairs, in intervals (24 bytes each): about 6 MB.
+_HELD_CUTS = 1 << 18
 
 
 def section_terms(section: SmoothSection) -> tuple[float, float, float, float]:
@@ -68,9 +74,13 @@ class _Lattice:
     the same for every pair, so a stroke is sampled the same way whatever it is compared with;
     along a line the cut is exact. The lines are laid end to end on one axis (line ``j`` covers
     ``[j span, (j + 1) span)``, measured from ``origin``) so that areas reduce to 1-D unions.
+
+    The sections' cuts are kept for reuse across pairs, the most recently used first, up to
+    ``_HELD_CUTS`` intervals in all: memory stays bounded however long the clip, and a cut that
+    was let go is made again, identically, when needed.
     """
 
-    __slots__ = ("c", "origin", "r", "span")
+    __slots__ = ("_held", "_size", "c", "origin", "r", "span")
 
     def __init__(self, w: float, geoms: Sequence[_Geom]):
         self.r = 0.5 * w
@@ -81,6 +91,22 @@ class _Lattice:
             hi = max(g.box[2 + d] for g in geoms) + self.r + 1.0
             self.origin.append(lo)
             self.span.append(hi - lo + 1.0)
+        self._held: OrderedDict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = OrderedDict()
+        self._size = 0
+
+    def held(self, g: _Geom, d: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        key = (id(g), d)
+        cut = self._held.get(key)
+        if cut is not None:
+            self._held.move_to_end(key)
+            return cut
+        cut = g.make_cuts(d, self)
+        self._held[key] = cut
+        self._size += len(cut[0])
+        while self._size > _HELD_CUTS and len(self._held) > 1:
+            _, old = self._held.popitem(last=False)
+            self._size -= len(old[0])
+        return cut
 
 
 class _Geom:
@@ -93,7 +119,7 @@ class _Geom:
     lattice lines into intervals, stored as sorted keys on the laid-out axis.
     """
 
-    __slots__ = ("_cuts", "_section", "box", "boxes", "frame_k", "t0", "t1", "xy")
+    __slots__ = ("_section", "box", "boxes", "frame_k", "t0", "t1", "xy")
 
     def __init__(self, section: SmoothSection):
         self.t0 = int(section.t0)
@@ -103,7 +129,6 @@ class _Geom:
         self.box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
         self._section = section
         self.xy = None
-        self._cuts = [None, None]
 
     def build(self, lat: _Lattice) -> None:
         if self.xy is not None:
@@ -127,20 +152,21 @@ class _Geom:
 
     def cuts(self, d: int, lat: _Lattice) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(lo, hi, k)``: the discs' cuts by the lines of direction ``d``, as keys on the
-        laid-out axis sorted by ``lo``, and the disc each came from."""
-        if self._cuts[d] is None:
-            along, across = self.xy[d], self.xy[1 - d]
-            c, r = lat.c, lat.r
-            ja = np.ceil((across - r) / c - _PHASE).astype(np.int64)
-            cnt = np.floor((across + r) / c - _PHASE).astype(np.int64) - ja + 1
-            k = np.repeat(np.arange(len(along)), cnt)
-            line = ja[k] + np.arange(int(cnt.sum())) - (np.cumsum(cnt) - cnt)[k]
-            half = np.sqrt(np.maximum(r * r - ((line + _PHASE) * c - across[k]) ** 2, 0.0))
-            base = line * lat.span[d] + (along[k] - lat.origin[d])
-            lo = base - half
-            order = np.argsort(lo, kind="stable")
-            self._cuts[d] = (lo[order], (base + half)[order], k[order])
-        return self._cuts[d]
+        laid-out axis sorted by ``lo``, and the disc each came from (held by ``lat``)."""
+        return lat.held(self, d)
+
+    def make_cuts(self, d: int, lat: _Lattice) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        along, across = self.xy[d], self.xy[1 - d]
+        c, r = lat.c, lat.r
+        ja = np.ceil((across - r) / c - _PHASE).astype(np.int64)
+        cnt = np.floor((across + r) / c - _PHASE).astype(np.int64) - ja + 1
+        k = np.repeat(np.arange(len(along)), cnt)
+        line = ja[k] + np.arange(int(cnt.sum())) - (np.cumsum(cnt) - cnt)[k]
+        half = np.sqrt(np.maximum(r * r - ((line + _PHASE) * c - across[k]) ** 2, 0.0))
+        base = line * lat.span[d] + (along[k] - lat.origin[d])
+        lo = base - half
+        order = np.argsort(lo, kind="stable")
+        return lo[order], (base + half)[order], k[order]
 
     def span_box(self, lo: int, hi: int) -> tuple[float, float, float, float]:
         """Bounding box ``(x0, y0, x1, y1)`` of the disc centres over frames ``lo..hi``."""
