@@ -47,6 +47,8 @@ RSS_RATIO = 1.3       # shortest to longest clip
 RSS_SD_MB = 1024.0    # 640x360
 RSS_HD_MB = 1536.0    # 1920x1080
 SELECT_600_S = 2.0
+# nodes whose work is the clip's smooth sections: a miss is shown against how many there were
+PER_SECTION = ("sections", "select")
 
 
 def mcflow(*args: str) -> list[str]:
@@ -156,7 +158,7 @@ def series_verdicts(scene: str, sd: list[dict], floor: float) -> list[tuple[bool
                 continue
             ratio = tb / max(ta, 1e-9)
             why = ""
-            if ratio > NODE_RATIO and by[a].get("sections") and by[b].get("sections"):
+            if ratio > NODE_RATIO and node in PER_SECTION and by[a].get("sections") and by[b].get("sections"):
                 grew = by[b]["sections"] / by[a]["sections"]
                 why = f"; the clip's sections grew {grew:.2f}x, time per section {ratio / grew:.2f}x"
             out.append((ratio <= NODE_RATIO, f"{scene:>9} {node:>10} {a:>5} -> {b:<5} frames: {ratio:5.2f}x "
