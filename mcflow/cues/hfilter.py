@@ -11,15 +11,14 @@ share. Only sections that co-exist in time are ever compared (found through an i
 blocks), so the cost grows with the number of sections, not with its square; with a penalty
 (``delta >= 0``) an overlap is measured only when the section concerned could otherwise be the
 next one chosen. Memory is bounded too: two long strokes are tested for proximity with a k-d tree
-rather than a table of all their distances, and the strokes' cuts are held for reuse up to a
-fixed budget. Nothing is cached across calls.
+rather than a table of all their distances, and a pair's strokes are cut into intervals only over
+the frames and lines the two share, when that pair is measured. Nothing is cached across calls.
 """
 
 from __future__ import annotations
 
 import heapq
 import math
-from collections import OrderedDict
 from collections.abc import Sequence
 
 import numpy as np
@@ -34,8 +33,6 @@ _PHASE = 0.5123
 _DENSE_PAIRS = 1 << 16
 # Frames per block of the index of which sections live when.
 _BLOCK = 16
-# Stroke cuts kept for reuse across pairs, in intervals (24 bytes each): about 6 MB.
-_HELD_CUTS = 1 << 18
 
 
 def section_terms(section: SmoothSection) -> tuple[float, float, float, float]:
@@ -74,13 +71,9 @@ class _Lattice:
     the same for every pair, so a stroke is sampled the same way whatever it is compared with;
     along a line the cut is exact. The lines are laid end to end on one axis (line ``j`` covers
     ``[j span, (j + 1) span)``, measured from ``origin``) so that areas reduce to 1-D unions.
-
-    The sections' cuts are kept for reuse across pairs, the most recently used first, up to
-    ``_HELD_CUTS`` intervals in all: memory stays bounded however long the clip, and a cut that
-    was let go is made again, identically, when needed.
     """
 
-    __slots__ = ("_held", "_size", "c", "origin", "r", "span")
+    __slots__ = ("c", "origin", "r", "span")
 
     def __init__(self, w: float, geoms: Sequence[_Geom]):
         self.r = 0.5 * w
@@ -91,22 +84,6 @@ class _Lattice:
             hi = max(g.box[2 + d] for g in geoms) + self.r + 1.0
             self.origin.append(lo)
             self.span.append(hi - lo + 1.0)
-        self._held: OrderedDict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = OrderedDict()
-        self._size = 0
-
-    def held(self, g: _Geom, d: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        key = (id(g), d)
-        cut = self._held.get(key)
-        if cut is not None:
-            self._held.move_to_end(key)
-            return cut
-        cut = g.make_cuts(d, self)
-        self._held[key] = cut
-        self._size += len(cut[0])
-        while self._size > _HELD_CUTS and len(self._held) > 1:
-            _, old = self._held.popitem(last=False)
-            self._size -= len(old[0])
-        return cut
 
 
 class _Geom:
@@ -115,8 +92,8 @@ class _Geom:
     A stroke of width ``w`` along the curve is the union of discs of radius ``w / 2`` centred on
     it. The discs are placed at least every ``c`` px of arc length and at every frame's position
     ``G(g(t))``, so the stretch traced over frames ``lo..hi`` is a contiguous run of discs (the
-    gaps between discs thin the stroke by under 1 % of its width). Each disc is cut by the
-    lattice lines into intervals, stored as sorted keys on the laid-out axis.
+    gaps between discs thin the stroke by under 1 % of its width). The discs a pair shares are cut
+    by the lattice lines into intervals when that pair is measured (:meth:`cuts`).
     """
 
     __slots__ = ("_section", "box", "boxes", "frame_k", "t0", "t1", "xy")
@@ -150,23 +127,24 @@ class _Geom:
             + [np.maximum(np.maximum.reduceat(v, head), v[nxt]).tolist() for v in self.xy]
         )
 
-    def cuts(self, d: int, lat: _Lattice) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(lo, hi, k)``: the discs' cuts by the lines of direction ``d``, as keys on the
-        laid-out axis sorted by ``lo``, and the disc each came from (held by ``lat``)."""
-        return lat.held(self, d)
+    def cuts(self, d: int, lat: _Lattice, k0: int, k1: int, j0: int, j1: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(lo, hi)``: the cuts of discs ``k0..k1`` by the lines ``j0..j1`` of direction ``d``,
+        as keys on the laid-out axis, sorted by ``lo`` (ties in disc, then line order).
 
-    def make_cuts(self, d: int, lat: _Lattice) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        along, across = self.xy[d], self.xy[1 - d]
+        Made for each pair from the stretch the two share, so the work and the memory are those
+        of the pair, whatever the length of the sections or of the clip.
+        """
+        along, across = self.xy[d][k0 : k1 + 1], self.xy[1 - d][k0 : k1 + 1]
         c, r = lat.c, lat.r
-        ja = np.ceil((across - r) / c - _PHASE).astype(np.int64)
-        cnt = np.floor((across + r) / c - _PHASE).astype(np.int64) - ja + 1
+        first = np.maximum(np.ceil((across - r) / c - _PHASE).astype(np.int64), j0)
+        cnt = np.maximum(np.minimum(np.floor((across + r) / c - _PHASE).astype(np.int64), j1) - first + 1, 0)
         k = np.repeat(np.arange(len(along)), cnt)
-        line = ja[k] + np.arange(int(cnt.sum())) - (np.cumsum(cnt) - cnt)[k]
+        line = first[k] + np.arange(int(cnt.sum())) - (np.cumsum(cnt) - cnt)[k]
         half = np.sqrt(np.maximum(r * r - ((line + _PHASE) * c - across[k]) ** 2, 0.0))
         base = line * lat.span[d] + (along[k] - lat.origin[d])
         lo = base - half
         order = np.argsort(lo, kind="stable")
-        return lo[order], (base + half)[order], k[order]
+        return lo[order], (base + half)[order]
 
     def span_box(self, lo: int, hi: int) -> tuple[float, float, float, float]:
         """Bounding box ``(x0, y0, x1, y1)`` of the disc centres over frames ``lo..hi``."""
@@ -235,18 +213,7 @@ def _overlap(a: _Geom, b: _Geom, lat: _Lattice) -> float:
     if j1 < j0:
         return 0.0
     # only the lines where both strokes can be; |A n B| = |A| + |B| - |A u B| over them
-    window = np.array([j0 * lat.span[d], (j1 + 1) * lat.span[d]])
-    parts = []
-    for g, (k0, k1) in ((a, ka), (b, kb)):
-        klo, khi, kk = g.cuts(d, lat)
-        i0, i1 = klo.searchsorted(window)
-        klo, khi = klo[i0:i1], khi[i0:i1]
-        if k0 > 0 or k1 < len(g.xy[0]) - 1:
-            kk = kk[i0:i1]
-            m = (kk >= k0) & (kk <= k1)
-            klo, khi = klo[m], khi[m]
-        parts.append((klo, khi))
-    (la, ha), (lb, hb) = parts
+    (la, ha), (lb, hb) = a.cuts(d, lat, *ka, j0, j1), b.cuts(d, lat, *kb, j0, j1)
     if len(la) == 0 or len(lb) == 0:
         return 0.0
     lo_ab = np.concatenate([la, lb])

@@ -322,12 +322,3 @@ def test_overlap_of_very_long_strokes_stays_small_in_memory():
     lengths = [np.linalg.norm(np.diff(x.curve, axis=0), axis=1).sum() for x in dense]
     assert min(lengths) > 40_000
 
-
-def test_cuts_let_go_and_made_again_give_the_same_selection(monkeypatch):
-    """The strokes' cuts are held up to a budget: with room for one, every other is made again
-    when needed, and the selection is the same, bit for bit."""
-    sections = long_crowd(4, 60)
-    weights = {**DEFAULTS, "delta": 0.05, "w": 12.0, "lower_bound": 1.0}
-    kept = h_filter(sections, **weights)
-    monkeypatch.setattr(hfilter, "_HELD_CUTS", 1)
-    assert h_filter(sections, **weights) == kept and len(kept) > 5
