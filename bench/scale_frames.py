@@ -60,11 +60,10 @@ ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO), *filter(None, [os
 
 
 def sinks(graph: Path) -> list[str]:
-    """The graph's nodes that write a file (a `path` param): each is pointed into the scratch dir."""
+    """The graph's nodes that write a file: each is pointed into the scratch dir."""
     from mcflow.spec import load_graph
 
-    g = load_graph(graph)
-    return [n for n in g.order if g.op(n).sink and "path" in g.op(n).params]
+    return load_graph(graph).writers()
 
 
 def run_measured(cmd: list[str], cwd: Path, log: Path) -> tuple[int, float, float]:

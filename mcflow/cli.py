@@ -204,7 +204,7 @@ def _output_set(graph_path: Path, out: str | None) -> list[str]:
     from .spec import load_graph
 
     graph = load_graph(graph_path)
-    sinks = [n for n in graph.order if graph.op(n).sink and "path" in graph.op(n).params]
+    sinks = graph.writers()
     node, sep, path = out.partition("=")
     if sep and node in graph.nodes:
         if node not in sinks:

@@ -82,6 +82,10 @@ class Graph:
     def op(self, name: str) -> Op:
         return load_ops()[self.nodes[name].op]
 
+    def writers(self) -> list[str]:
+        """The nodes that write a file (sink ops with a ``path`` param), in run order."""
+        return [n for n in self.order if self.op(n).sink and "path" in self.op(n).params]
+
 
 def _read_yaml(text: str, file: str) -> tuple[Any, dict]:
     try:

@@ -310,7 +310,7 @@ def test_proximity_by_tree_and_by_table_agree(seed, monkeypatch):
     assert table == tree and len(tree) > 5
 
 
-def test_overlap_of_very_long_strokes_stays_small_in_memory():
+def test_overlap_of_very_long_strokes_stays_small_in_memory(monkeypatch):
     """Two strokes some 50,000 px long whose boxes overlap over 300 shared frames but which stay
     100 px apart: a zig-zag inside a square and a loop round it, wound 30 times. A table of their
     disc centres' distances would hold some 10^8 entries (gigabytes); the tree answers without."""
@@ -318,7 +318,13 @@ def test_overlap_of_very_long_strokes_stays_small_in_memory():
     loop = np.tile([[-100.0, -100.0], [300.0, -100.0], [300.0, 300.0], [-100.0, 300.0]], (30, 1))
     a, b = section(zig, 0, 300), section(loop, 0, 300)
     dense = [replace(x, curve=np.asarray(pts, np.float64)) for x, pts in ((a, zig), (b, loop))]
+    seen = []
+    apart = hfilter._apart
+    monkeypatch.setattr(hfilter, "_apart", lambda p, q, reach: seen.append((len(p) * len(q), apart(p, q, reach)))
+                        or seen[-1][1])
     assert overlap_area(dense[0], dense[1], 12.0) == 0.0
+    # the boxes overlap, so proximity decided it: by the tree, over far more pairs than a table holds
+    assert len(seen) == 1 and seen[0][0] > 1000 * hfilter._DENSE_PAIRS and seen[0][1] is True
     lengths = [np.linalg.norm(np.diff(x.curve, axis=0), axis=1).sum() for x in dense]
     assert min(lengths) > 40_000
 
