@@ -13,24 +13,26 @@ import numpy as np
 from mcflow.cues.conics import fit_ellipse, fit_parabola
 from mcflow.cues.curves import curve_between, project
 from mcflow.cues.model import SectionSet, SmoothSection, Trail, TrailSet
+from mcflow.cues.speed import chord_velocity
 
 _DOF = {"parabola": 4, "ellipse": 5}
 _TIE = 0.9  # the ellipse must beat the parabola's noise estimate by 10 % to be chosen
 _MAX_TURN = np.radians(30)  # rad per frame: a sharper turn is a break in the motion, not a curve
+_SPEED_REACH = 4.0  # tolerances: the shortest chord the slowness test measures a slow motion over
 
 
-def _fast(points: np.ndarray, min_frames: int, min_speed: float) -> np.ndarray:
-    """Per point: is the mean speed over the ``min_frames`` frames centred on it >= ``min_speed``?
+def _fast(points: np.ndarray, min_frames: int, min_speed: float, reach: float) -> np.ndarray:
+    """Per point: is its speed >= ``min_speed``, measured over a chord centred on it of at least
+    ``min_frames`` frames and, where the motion is slow, at least ``reach`` px (up to 8 frames either
+    side, see :func:`mcflow.cues.speed.chord_velocity`)?
 
     A chord over several frames rather than per-frame steps: the jitter of a tracked point adds to
-    every step length and would keep a stopped point looking as if it moved.
+    every step length and would keep a stopped point looking as if it moved; and over too few
+    frames of a slow motion it makes a moving point look stopped now and then, cutting one motion
+    into many short sections.
     """
-    n = len(points)
-    h = max(1, min_frames // 2)
-    k = np.arange(n)
-    lo, hi = np.maximum(k - h, 0), np.minimum(k + h, n - 1)
-    speed = np.linalg.norm(points[hi] - points[lo], axis=1) / np.maximum(hi - lo, 1)
-    return speed >= min_speed
+    vel = chord_velocity(points, reach, least=max(1, min_frames // 2), most=max(8, min_frames // 2))
+    return np.hypot(vel[:, 0], vel[:, 1]) >= min_speed
 
 
 def _passes(fit, tolerance: float) -> bool:
@@ -191,7 +193,7 @@ def smooth_sections(
     min_frames = int(min_frames)
     pts = np.asarray(trail.points, np.float64).reshape(-1, 2)
     n = len(pts)
-    slow = np.concatenate([[0], np.cumsum(~_fast(pts, min_frames, min_speed))])
+    slow = np.concatenate([[0], np.cumsum(~_fast(pts, min_frames, min_speed, _SPEED_REACH * tolerance))])
 
     order = ["parabola", "ellipse"]
     hint: dict[int, float] = {}  # section start -> phi of its last parabola that fitted

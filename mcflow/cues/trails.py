@@ -21,13 +21,18 @@ import cv2
 import numpy as np
 from scipy.spatial import cKDTree
 
-from mcflow.vision.lcat import lcat_matrix
 from mcflow.vision.tracks import FeatureTrack, TrackSet, polygon_centroid
 
 from .model import Trail, TrailSet
+from .speed import chord_velocity
 
 # a link may land this many sample spacings from the transformed point before it is refused
 _LINK_REACH = 3.0
+# the centroid's velocity is measured over a chord of at least this many sample spacings (see
+# speed.chord_velocity): its direction anchors the samples and turns the link transform, so its
+# noise would slide every sample along the contour and make the trails jitter along themselves
+_VEL_REACH = 2.0
+_VEL_FRAMES = 8  # ... over at most this many frames either side
 
 
 @dataclass(frozen=True)
@@ -144,8 +149,14 @@ def _hull_dist(poly: np.ndarray, pts: np.ndarray, hull: np.ndarray) -> np.ndarra
 
 
 def _matrices(lcat: np.ndarray) -> np.ndarray:
-    """(T, 3, 3) LCAT matrices of a (T, 4) parameter array."""
-    return np.stack([lcat_matrix(*row) for row in np.asarray(lcat, np.float64)]).reshape(-1, 3, 3)
+    """(T, 3, 3) LCAT matrices (:func:`mcflow.vision.lcat.lcat_matrix`) of a (T, 4) parameter array."""
+    p = np.asarray(lcat, np.float64).reshape(-1, 4)
+    c, sn = np.cos(p[:, 1]) * p[:, 0], np.sin(p[:, 1]) * p[:, 0]
+    out = np.zeros((len(p), 3, 3))
+    out[:, 0, 0], out[:, 0, 1], out[:, 0, 2] = c, -sn, p[:, 2]
+    out[:, 1, 0], out[:, 1, 1], out[:, 1, 2] = sn, c, p[:, 3]
+    out[:, 2, 2] = 1.0
+    return out
 
 
 def _motion_matrices(mats: np.ndarray) -> np.ndarray:
@@ -189,8 +200,9 @@ def _start_behind(contour: np.ndarray, origin: np.ndarray, direction: np.ndarray
 
 
 def _edge(contour: np.ndarray, hull: np.ndarray, motion_map: np.ndarray, centroid: np.ndarray,
-          spacing: float, min_speed: float) -> EdgeSample:
-    vel = motion_map[:, :2] @ centroid + motion_map[:, 2]
+          spacing: float, min_speed: float, vel: np.ndarray | None = None) -> EdgeSample:
+    if vel is None:
+        vel = motion_map[:, :2] @ centroid + motion_map[:, 2]
     # Sampling from the contour's first vertex would make the samples spin with the feature and
     # nearest-neighbour links would then follow them (point trajectories); starting from the point
     # behind the centroid ties the samples to the motion direction, as the link transform is.
@@ -206,7 +218,10 @@ def feature_edge(ft: FeatureTrack, t: int, *, spacing: float = 4.0, min_speed: f
     """The sampled boundary of a feature at frame ``t`` with its trailing edge.
 
     The samples start where the ray from the centroid against its motion leaves the contour
-    (at the contour's first vertex when the centroid is at rest) and follow the contour's order.
+    (at the contour's first vertex when the centroid is at rest) and follow the contour's order;
+    the centroid's motion is measured as the trails measure it (over a chord of at least two
+    sample spacings, :func:`mcflow.cues.speed.chord_velocity`), so these are the samples the
+    trails link.
 
     Parameters
     ----------
@@ -224,12 +239,15 @@ def feature_edge(ft: FeatureTrack, t: int, *, spacing: float = 4.0, min_speed: f
     EdgeSample
         Compensated coordinates of frame ``t``.
     """
-    mats = _matrices(ft.lcat[max(t - 1, 0): t + 2])
-    m = mats[min(t, 1)]
-    local = _motion_matrices(mats)[min(t, 1)]
+    lo = max(t - _VEL_FRAMES, 0)
+    mats = _matrices(ft.lcat[lo: t + _VEL_FRAMES + 1])
+    m = mats[t - lo]
+    local = _motion_matrices(mats[max(t - lo - 1, 0): t - lo + 2])[min(t - lo, 1)]
     contour = _contour(ft, m)
-    centroid = m[:2, :2] @ polygon_centroid(np.asarray(ft.contour_ref, np.float64)) + m[:2, 2]
-    return _edge(contour, _hull_index(contour), local, centroid, spacing, min_speed)
+    c_ref = polygon_centroid(np.asarray(ft.contour_ref, np.float64))
+    mu = mats[:, :2, :2] @ c_ref + mats[:, :2, 2]
+    vel = chord_velocity(mu, _VEL_REACH * spacing, most=_VEL_FRAMES)[t - lo]
+    return _edge(contour, _hull_index(contour), local, mu[t - lo], spacing, min_speed, vel)
 
 
 def _contour(ft: FeatureTrack, m: np.ndarray) -> np.ndarray:
@@ -243,7 +261,9 @@ def correspondence_trails(ft: FeatureTrack, *, spacing: float = 4.0, min_speed: 
 
     At each frame t the trailing samples are mapped to t+1 by
     ``q = mu_{t+1} + (s_{t+1} / s_t) R(phi) (p - mu_t)``, with ``mu`` the centroid, ``s`` the
-    LCAT scale and ``phi`` the angle from the centroid's motion direction at t to the one at t+1;
+    LCAT scale and ``phi`` the angle from the centroid's motion direction at t to the one at t+1
+    (the centroid's velocity measured over a chord of at least ``2 * spacing`` px and at most 8
+    frames either side, so that its noise does not slide the samples along the contour);
     ``q`` links ``p`` to its nearest trailing sample at t+1 if that is within ``3 * spacing``.
     Where several trails reach one sample, the one whose ``q`` is closest continues and the
     others end; trailing samples nobody reached start new trails. No trailing edge exists at
@@ -273,7 +293,7 @@ def correspondence_trails(ft: FeatureTrack, *, spacing: float = 4.0, min_speed: 
     motion_maps = _motion_matrices(mats)
     c_ref = polygon_centroid(np.asarray(ft.contour_ref, np.float64))
     mu = mats[:, :2, :2] @ c_ref + mats[:, :2, 2]
-    vel = np.einsum('tij,tj->ti', motion_maps[:, :, :2], mu) + motion_maps[:, :, 2]  # of mu[t]
+    vel = chord_velocity(mu, _VEL_REACH * spacing, most=_VEL_FRAMES)
     moving = np.linalg.norm(vel, axis=1) >= min_speed
     scale = np.asarray(ft.lcat[:, 0], np.float64)
     # a similarity keeps the hull's vertices: find them once
@@ -286,7 +306,7 @@ def correspondence_trails(ft: FeatureTrack, *, spacing: float = 4.0, min_speed: 
         if not moving[t]:
             prev_pts = None
             continue
-        e = _edge(_contour(ft, mats[t]), hull, motion_maps[t], mu[t], spacing, min_speed)
+        e = _edge(_contour(ft, mats[t]), hull, motion_maps[t], mu[t], spacing, min_speed, vel[t])
         tr = np.flatnonzero(e.trailing)
         if len(tr) == 0:
             prev_pts = None

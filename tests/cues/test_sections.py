@@ -227,3 +227,28 @@ def test_jittery_slow_trail_gets_curves_as_long_as_its_motion(seed):
     secs = smooth_sections(trail(pts), 0, tolerance=1.0, min_speed=0.5, min_frames=3)
     assert secs
     assert_curves_follow_the_motion(secs)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_slow_steady_motion_is_a_few_long_sections_not_hundreds(seed):
+    """0.65 px/frame under 0.15 px of jitter: over two frames the jitter made the motion look
+    slower than min_speed = 0.5 now and then, cutting a 300-frame drift into dozens of sections;
+    measured over a chord of a few px it stays one motion."""
+    rng = np.random.default_rng(seed)
+    k = np.arange(300, dtype=np.float64)
+    pts = np.stack([500 - 0.65 * k, 170 + 0.1 * k], 1) + rng.normal(0, 0.15, (300, 2))
+    secs = smooth_sections(trail(pts), 0, tolerance=1.0, min_speed=0.5, min_frames=3)
+    assert 1 <= len(secs) <= 3
+    assert sum(s.t1 - s.t0 for s in secs) >= 295
+    assert_curves_follow_the_motion(secs)
+
+
+def test_slow_motion_that_stops_still_ends_within_the_chord():
+    """The longer chord of slow motion does not carry a section far into a stop."""
+    rng = np.random.default_rng(3)
+    k = np.arange(200, dtype=np.float64)
+    x = 0.8 * np.minimum(k, 120)  # 0.8 px/frame, at rest from frame 120
+    pts = np.stack([100 + x, 90 + 0.2 * x], 1) + rng.normal(0, 0.15, (200, 2))
+    secs = smooth_sections(trail(pts), 0, tolerance=1.0, min_speed=0.5, min_frames=3)
+    assert secs and secs[0].t0 == 0
+    assert abs(max(s.t1 for s in secs) - 120) <= 4

@@ -407,3 +407,28 @@ def test_three_hundred_frames_four_features_under_a_second():
         best = min(best, time.perf_counter() - start)
     assert len(out.trails) > 100
     assert best < 1.0
+
+
+def wobbling_box(seed: int, speed: float = 0.65, frames: int = 300, wobble: float = 0.05) -> FeatureTrack:
+    """A long box drifting slowly along x, its tracked centroid wobbling by ``wobble`` px."""
+    rng = np.random.default_rng(seed)
+    c = np.array([100.0, 120.0])
+    ref = (np.array([[-28.8, -7.2], [28.8, -7.2], [28.8, 7.2], [-28.8, 7.2]]) @ np.array(
+        [[np.cos(0.2), np.sin(0.2)], [-np.sin(0.2), np.cos(0.2)]]) + c).astype(np.float32)
+    t = np.arange(frames)[:, None]
+    mu = c + t * np.array([speed, 0.1 * speed]) + rng.normal(0.0, wobble, (frames, 2))
+    return track(ref, lcat_about(c, np.ones(frames), rng.normal(0.0, 2e-4, frames), mu))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_slow_wobbling_feature_trails_step_evenly(seed):
+    """The motion direction is measured over a chord of a few px: a 0.05 px wobble of the centroid
+    of a 0.65 px/frame motion no longer slides the samples along the contour (it made trail steps
+    range from 0.3 to 3.7 px, which cut the trails into hundreds of short sections)."""
+    ft = wobbling_box(seed)
+    trails = correspondence_trails(ft)
+    long = [tr for tr in trails if len(tr.points) >= 250]
+    steps = [np.linalg.norm(np.diff(tr.points, axis=0), axis=1) for tr in long]
+    assert len(steps) >= 4
+    assert all(abs(np.median(s) - 0.65) < 0.1 and s.std() < 0.35 for s in steps)
+    assert sum(s.std() < 0.15 for s in steps) >= 4

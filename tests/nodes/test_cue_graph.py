@@ -51,11 +51,15 @@ def test_demo_cues_trail_the_ball_on_its_real_path(demo):
         p = np.stack([xs, ys], 1).astype(np.float64)
         v = centre[t] - centre[t - 1]
         speed = np.linalg.norm(v)
-        if speed > 1.0:   # never ahead of the ball: behind its centre along the motion (+ stroke, AA)
-            ahead = (p - centre[t]) @ (v / speed)
-            assert ahead.max() <= half + 2.0, (t, ahead.max())
-        # on the ball's real path over the streak's duration (within the ball's radius + stroke)
         past = centre[max(0, t - duration - 1): t + 1]
+        if speed > 1.0:   # never ahead of the ball: behind its centre along the motion (+ stroke, AA) ...
+            front = (p - centre[t]) @ (v / speed) > half + 2.0
+            if front.any():  # ... but for the tail of a streak round a turn (an apex), which lies on
+                # the path already travelled and away from the ball
+                far = np.linalg.norm(p[front] - centre[t], axis=1).min()
+                on = np.min(np.linalg.norm(p[front][:, None, :] - past[None, :-2, :], axis=2), axis=1)
+                assert far >= radius + half and on.max() <= radius + half + 2.0, (t, far, on.max())
+        # on the ball's real path over the streak's duration (within the ball's radius + stroke)
         d = np.min(np.linalg.norm(p[:, None, :] - past[None, :, :], axis=2), axis=1)
         assert np.percentile(d, 99) <= radius + half + 2.0, (t, np.percentile(d, 99))
         # never over the ball itself
