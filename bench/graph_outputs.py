@@ -45,7 +45,7 @@ def digests(root: Path) -> dict[str, str]:
 def out_params(g) -> list[tuple[str, str, str]]:
     """(node, param, path) of every output path the graph sets: writers' ``path`` and the like
     (``depth.picture``)."""
-    from mcflow.engine.types import path_kind
+    from mcflow.op import path_kind
 
     found = []
     for node in g.order:
@@ -58,7 +58,7 @@ def out_params(g) -> list[tuple[str, str, str]]:
 
 def run_graph(graph: Path, frames: int, size: str, scratch: Path) -> dict:
     """Run one graph on a short clip; the digests of what each writer wrote."""
-    from mcflow.spec import load_graph
+    from mcflow import load_graph
 
     work = scratch / graph.stem
     outs = work / "out"

@@ -169,7 +169,7 @@ def demo_cues():
     """The demo's analysis at 1280x720 (select, track, style) from a scratch cache."""
     from mcflow.engine.run import Runner
     from mcflow.engine.store import Store
-    from mcflow.spec import load_graph
+    from mcflow import load_graph
 
     graph = load_graph(Path(__file__).resolve().parents[1] / "graphs" / "demo.yaml",
                        [f"source.width={WIDTH}", f"source.height={HEIGHT}"])

@@ -61,7 +61,7 @@ ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO), *filter(None, [os
 
 def sinks(graph: Path) -> list[str]:
     """The graph's nodes that write a file: each is pointed into the scratch dir."""
-    from mcflow.spec import load_graph
+    from mcflow import load_graph
 
     return load_graph(graph).writers()
 
@@ -121,7 +121,7 @@ def workload(graph: Path, sets: list[str], cache: Path) -> dict:
     smooth sections. A node whose time outgrows the frames is judged against these."""
     from mcflow.engine.run import Runner
     from mcflow.engine.store import Store
-    from mcflow.spec import load_graph
+    from mcflow import load_graph
 
     g = load_graph(graph, sets)
     if not {"trails", "sections"} <= set(g.nodes):

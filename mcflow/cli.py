@@ -191,7 +191,7 @@ def _store(args):
 
 
 def _load(args, extra_sets: list[str] | None = None):
-    from .spec import load_graph
+    from . import load_graph
 
     return load_graph(_graph_path(args.graph), list(args.set) + (extra_sets or []))
 
@@ -201,7 +201,7 @@ def _output_set(graph_path: Path, out: str | None) -> list[str]:
     writers it must name one (``-o NODE=OUT``)."""
     if not out:
         return []
-    from .spec import load_graph
+    from . import load_graph
 
     graph = load_graph(graph_path)
     sinks = graph.writers()
@@ -295,10 +295,10 @@ def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
                 print(f"wrote {path}")
         return 0
     if cmd == "ops":
-        from .engine.node import load_ops
-        from .engine.types import type_name
+        from .nodes import all_ops
+        from .op import type_name
 
-        for name, op in sorted(load_ops().items()):
+        for name, op in sorted(all_ops().items()):
             kind = " (per frame)" if op.per_frame else " (writes files)" if op.sink else ""
             print(f"{name}{kind}: {op.summary}")
             if op.inputs:

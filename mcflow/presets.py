@@ -14,7 +14,7 @@ from pathlib import Path
 from mcflow.reads import note_read
 from mcflow.resources import data_dir
 from mcflow.safeyaml import YamlError, line_of, load, read_text
-from mcflow.style import StyleError, _check_value, _sections, _suggest, check_range, is_keyframes, merge
+from mcflow.style import StyleError, check_range, check_style_value, is_keyframes, merge, sections, suggest
 
 MAX_BASES = 32   # base: files one style may inherit through (the presets use 2)
 _UNIT = (0.0, 1.0)
@@ -79,7 +79,7 @@ def _find(ref: str, relative_to: Path | None) -> Path:
         path = data_dir("styles") / f"{ref}.yaml"
         if not path.is_file():
             names = preset_names()
-            raise StyleError(f"no style preset named {ref!r}{_suggest(ref, names)}; presets are: "
+            raise StyleError(f"no style preset named {ref!r}{suggest(ref, names)}; presets are: "
                              f"{', '.join(names)} (or give the path of a .yaml file)")
         return path
     try:
@@ -149,13 +149,13 @@ def _load(ref: str, relative_to: Path | None, chain: tuple[Path, ...]) -> dict:
     data, lines = _read(path)
     has_base, base_ref = "base" in data, data.pop("base", None)
     try:
-        style = {s: dict(params) for s, params in _sections(data, "style file")}
+        style = {s: dict(params) for s, params in sections(data, "style file")}
         for section, params in style.items():
             for p, v in params.items():
                 if not isinstance(p, str):
                     raise StyleError(f"parameter name {p!r} must be a word", str(section))
                 try:
-                    _check_value(v, f"{section}.{p}")
+                    check_style_value(v, f"{section}.{p}")
                     check_ranges(section, p, v)
                 except StyleError as e:
                     keys = [section, p] + ([e.item] if e.item is not None else [])

@@ -19,14 +19,14 @@ from __future__ import annotations
 
 import difflib
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
+from collections.abc import Mapping
 from typing import Any
 
 from . import budget
 from . import style as stylelib
-from .engine.node import Op, load_ops
-from .engine.types import check_value, coerce, is_finite, type_name, with_default_range
+from .engine.graph import Graph, GraphCycle, NodeSpec, resolved_params, toposort
+from .op import Op, check_value, is_finite, type_name, with_default_range
 from .presets import RANGES, load_style
 from .reads import collect_reads
 from .safeyaml import YamlError, line_of, load, read_text
@@ -58,33 +58,6 @@ def _one_line(text: str, limit: int = 600) -> str:
     """Names from the file (a node called "a\nb") never break the one-line message."""
     text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
     return text if len(text) <= limit else text[:limit - 3] + "..."
-
-
-@dataclass(frozen=True)
-class NodeSpec:
-    name: str
-    op: str
-    inputs: dict[str, str]
-    params: dict[str, Any]
-    line: int
-
-
-@dataclass(frozen=True)
-class Graph:
-    path: Path
-    nodes: dict[str, NodeSpec]
-    order: tuple[str, ...]
-    style: dict[str, dict[str, Any]] = field(default_factory=dict)
-    overrides: tuple[str, ...] = ()
-    description: str = ""
-    files: tuple[str, ...] = ()   # the style files read for it (inputs too: no output may overwrite them)
-
-    def op(self, name: str) -> Op:
-        return load_ops()[self.nodes[name].op]
-
-    def writers(self) -> list[str]:
-        """The nodes that write a file (sink ops with a ``path`` param), in run order."""
-        return [n for n in self.order if self.op(n).sink and "path" in self.op(n).params]
 
 
 def _read_yaml(text: str, file: str) -> tuple[Any, dict]:
@@ -130,19 +103,23 @@ def parse_set(item: str) -> tuple[list[str], Any]:
 
 
 # --------------------------------------------------------------------------- loading
-def load_graph(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Graph:
-    """Read, override and validate a graph file; raise :class:`SpecError` on any user error."""
+def load_graph(path: str | Path, overrides: list[str] | tuple[str, ...] = (), *,
+               ops: Mapping[str, Op]) -> Graph:
+    """Read, override and validate a graph file; raise :class:`SpecError` on any user error.
+
+    ``ops``: the ops a node may name (``mcflow.nodes.all_ops()``; :func:`mcflow.load_graph` passes it).
+    """
     p = Path(path)
     file = str(path)
     try:
         text = read_text(p, "graph file")
     except YamlError as e:
         raise SpecError(e.message, file, e.line) from None
-    return parse_graph(text, file=file, path=p, overrides=overrides)
+    return parse_graph(text, file=file, path=p, overrides=overrides, ops=ops)
 
 
 def parse_graph(text: str, *, file: str = "<graph>", path: Path | None = None,
-                overrides: list[str] | tuple[str, ...] = ()) -> Graph:
+                overrides: list[str] | tuple[str, ...] = (), ops: Mapping[str, Op]) -> Graph:
     data, lines = _read_yaml(text, file)
     if not isinstance(data, dict):
         raise SpecError("a graph must be a YAML mapping starting with `mcflow: 1`", file, 1)
@@ -163,7 +140,6 @@ def parse_graph(text: str, *, file: str = "<graph>", path: Path | None = None,
     if len(raw_nodes) > MAX_NODES:
         raise SpecError(f"the graph has {len(raw_nodes)} nodes; mcflow runs at most {MAX_NODES}", file,
                         lines.get(("nodes",), 1))
-    ops = load_ops()
     nodes: dict[str, NodeSpec] = {}
     for name, body in raw_nodes.items():
         nodes[str(name)] = _node(name, body, ops, file, lines)
@@ -178,7 +154,11 @@ def parse_graph(text: str, *, file: str = "<graph>", path: Path | None = None,
 
     for n in nodes.values():
         _check_node(n, nodes, ops, file, lines, overridden)
-    order = _toposort(nodes, file)
+    try:
+        order = toposort(nodes)
+    except GraphCycle as e:
+        raise SpecError(f"the graph has a cycle: {e}; remove one of these inputs", file,
+                        nodes[e.cycle[0]].line, e.cycle[0]) from None
     with collect_reads() as style_files:
         style = _style(data.get("style"), style_sets, nodes, ops, file, lines, path)
     for n in nodes.values():
@@ -193,7 +173,8 @@ def parse_graph(text: str, *, file: str = "<graph>", path: Path | None = None,
             raise SpecError(str(e), file, lines.get(("style",), 1)) from None
     desc = data.get("description") or ""
     return Graph(path=(path or Path(file)).absolute(), nodes=nodes, order=order, style=style,
-                 overrides=tuple(overrides), description=str(desc), files=tuple(sorted(style_files)))
+                 overrides=tuple(overrides), description=str(desc), files=tuple(sorted(style_files)),
+                 ops=dict(ops))
 
 
 def _node(key: Any, body: Any, ops: dict[str, Op], file: str, lines: dict) -> NodeSpec:
@@ -295,46 +276,6 @@ def _check_node(n: NodeSpec, nodes: dict, ops: dict, file: str, lines: dict, ove
         if p.required and p.name not in n.params:
             raise SpecError(f"missing param '{p.name}' ({type_name(p.annotation)}) for op '{n.op}'; "
                             f"add it under `params:`", file, n.line, n.name)
-
-
-def resolved_params(op: Op, spec: NodeSpec) -> dict[str, Any]:
-    """The op's params: declared defaults overlaid by the node's values (coerced)."""
-    out = {}
-    for name, p in op.params.items():
-        v = spec.params.get(name, p.default)
-        if stylelib.is_keyframes(v):
-            v = [{**kf, "frame": int(kf["frame"]), "value": coerce(kf["value"], p.annotation)} for kf in v]
-        else:
-            v = coerce(v, p.annotation)
-        out[name] = v
-    return out
-
-
-def _toposort(nodes: dict[str, NodeSpec], file: str) -> tuple[str, ...]:
-    # iterative depth-first search: a long chain of nodes must not meet Python's recursion limit
-    order: list[str] = []
-    state: dict[str, int] = {}
-    for root in nodes:
-        if state.get(root) == 2:
-            continue
-        stack = [(root, iter(nodes[root].inputs.values()))]
-        state[root] = 1
-        while stack:
-            name, srcs = stack[-1]
-            src = next(srcs, None)
-            if src is None:
-                stack.pop()
-                state[name] = 2
-                order.append(name)
-            elif state.get(src) == 1:
-                path = [s for s, _ in stack]
-                cycle = path[path.index(src):] + [src]
-                raise SpecError(f"the graph has a cycle: {' -> '.join(cycle)}; remove one of these inputs",
-                                file, nodes[src].line, src)
-            elif state.get(src) is None:
-                state[src] = 1
-                stack.append((src, iter(nodes[src].inputs.values())))
-    return tuple(order)
 
 
 def _style(raw: Any, sets: list, nodes: dict, ops: dict, file: str, lines: dict,

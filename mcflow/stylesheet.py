@@ -46,7 +46,7 @@ def thumbnails(out_dir: str | Path, *, store=None, names: list[str] | None = Non
     from .engine.outputs import Place, check_outputs
     from .engine.run import Runner
     from .engine.store import Store
-    from .spec import load_graph
+    from . import load_graph
 
     out = Path(out_dir)
     store = store if store is not None else Store()

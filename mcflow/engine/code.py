@@ -3,8 +3,8 @@
 The hash covers the op's module and every ``mcflow`` module it imports,
 transitively (imports inside functions included), with docstrings and
 comments stripped, so editing a comment is a cache hit and reverting an edit
-is a hit again.  ``mcflow.engine`` itself is left out: it decides keys, it
-does not compute results.  Shader programs an op declares are hashed with
+is a hit again.  ``mcflow.engine`` and the op contract (``mcflow.op``) are
+left out: they decide keys, they do not compute results.  Shader programs an op declares are hashed with
 everything they ``#include``.
 """
 
@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .hashing import hash_bytes, hash_struct
 
-_SKIP = ("mcflow.engine",)
+_SKIP = ("mcflow.engine", "mcflow.op")
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .. import style as stylelib
+from .. import keyframes
 from .run import Runner, RunError
 from .store import CorruptEntry
 from .worker import load_value
@@ -24,7 +24,7 @@ class Verdict:
         head = f"  {self.name}: recompute"
         if self.frames and self.total_frames:
             n = sum(b - a + 1 for a, b in self.frames)
-            head += f" frames {stylelib.format_ranges(self.frames)} ({n} of {self.total_frames})"
+            head += f" frames {keyframes.format_ranges(self.frames)} ({n} of {self.total_frames})"
         return head + "".join(f"\n      - {r}" for r in self.reasons)
 
 
@@ -35,7 +35,7 @@ def _diff(old, new, prefix: str) -> list[str]:
             o, n = old.get(k), new.get(k)
             if isinstance(o, dict) and isinstance(n, dict):
                 out += _diff(o, n, f"{prefix}{k}.")
-            elif stylelib.is_keyframes(o) or stylelib.is_keyframes(n):
+            elif keyframes.is_keyframes(o) or keyframes.is_keyframes(n):
                 out.append(f"{prefix}{k} changed (keyframes)")
             else:
                 out.append(f"{prefix}{k} changed: {o!r} -> {n!r}")
@@ -95,7 +95,7 @@ def explain(runner: Runner) -> list[Verdict]:
         if op.per_frame:
             missing = [t for t, k in enumerate(planned.frame_keys) if runner.store.get_record(k) is None]
             v.total_frames = len(planned.frame_keys)
-            v.frames = stylelib.frame_ranges(missing)
+            v.frames = keyframes.frame_ranges(missing)
             v.status = "partial" if len(missing) < v.total_frames else "dirty"
             if not missing:
                 reasons = ["only the index of its frames is missing; no frame recomputes"]

@@ -20,16 +20,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .. import style as stylelib
-from ..spec import Graph, resolved_params
+from .. import keyframes
 from .code import module_hash, shader_hash
 from .codec import encode
 from .executors import Executor, SerialExecutor
 from .frames import StoredFrames, set_active_store
 from .hashing import hash_struct
-from .node import Op, load_ops
+from ..op import Op
+from .graph import Graph, resolved_params
 from .progress import ProgressFactory
-from .types import path_kind
+from ..op import path_kind
 from ..log import collect, warn
 from ..reads import collect_reads
 from .outputs import OutputError, Place, check_outputs
@@ -90,7 +90,7 @@ class Runner:
         self.store = store
         self.executor = executor or SerialExecutor()
         self.progress = ProgressFactory(enabled=progress)
-        self.ops = load_ops()
+        self.ops = graph.ops
         self.data: dict[str, str] = {}
         self.planned: dict[str, Planned] = {}
         set_active_store(store)
@@ -211,7 +211,7 @@ class Runner:
         if not op.per_frame:
             for s, sec in style.items():
                 for p, v in sec.items():
-                    if stylelib.is_time_varying(v):
+                    if keyframes.is_time_varying(v):
                         raise RunError(f"style.{s}.{p} cannot change over time: op '{op.name}' "
                                        f"(node '{name}') computes the whole clip at once")
             key = hash_struct(["mcflow.Node/1", *self.base(op), canon, style, inputs])
@@ -223,11 +223,11 @@ class Runner:
         base = self.base(op)
         keys, fparams = [], []
         for t in range(len(first)):
-            pt = {k: stylelib.value_at(v, t) for k, v in canon.items()}
-            st = stylelib.resolve(style, t)
+            pt = {k: keyframes.value_at(v, t) for k, v in canon.items()}
+            st = keyframes.resolve(style, t)
             fh = [[k, v.frame_hash(t)] for k, v in frame_vals.items()]
             keys.append(hash_struct(["mcflow.Frame/1", *base, t, pt, st, fh, whole]))
-            fparams.append(({k: stylelib.value_at(v, t) for k, v in params.items()}, st))
+            fparams.append(({k: keyframes.value_at(v, t) for k, v in params.items()}, st))
         key = hash_struct(["mcflow.Frames/1", keys])
         return Planned(key, params, style, keys, fparams, self.store.get_record(key))
 

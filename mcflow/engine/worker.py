@@ -14,7 +14,7 @@ from typing import Any
 
 from .codec import decode
 from .frames import encode_frame, set_active_store
-from .node import load_ops
+from ..op import REGISTRY
 from .store import Store
 
 _CACHE: "OrderedDict[tuple[str, str], Any]" = OrderedDict()
@@ -64,7 +64,7 @@ def compute_frames(task: FrameTask) -> list[tuple[int, str, int]]:
     store = Store(task.root)
     set_active_store(store)
     importlib.import_module(task.module)
-    op = load_ops()[task.op]
+    op = REGISTRY[task.op]  # registered by importing its module
     values = [load_value(store, h) if kind != "none" else None for kind, h in task.inputs]
     out = []
     for t, params, style in task.frames:

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from ..engine.node import File, Frames, Progress, node
-from ..engine.types import Range
+from ..op import File, Frames, Progress, node
+from ..op import Range
 
 
 @node()

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from ..engine.node import Frames, OutPath, node
-from ..engine.types import Range
+from ..op import Frames, OutPath, node
+from ..op import Range
 
 
 @node()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..engine.node import Frame, node
+from ..op import Frame, node
 
 
 @node(per_frame=True)

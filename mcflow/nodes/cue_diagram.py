@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..engine.node import Frames, OutPath, node
+from ..op import Frames, OutPath, node
 
 
 @node()

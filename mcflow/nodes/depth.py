@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..engine.node import OutPath, node
+from ..op import OutPath, node
 
 
 @node()

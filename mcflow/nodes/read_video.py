@@ -7,8 +7,8 @@ from typing import Annotated, Any
 
 from ..engine.code import module_hash
 from ..engine.hashing import hash_file, hash_path, hash_struct
-from ..engine.node import File, node
-from ..engine.types import Range
+from ..op import File, node
+from ..op import Range
 
 _READERS: dict[tuple, Any] = {}
 

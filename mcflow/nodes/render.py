@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from ..engine.node import Frame, Style, node
-from ..engine.types import Range
+from ..op import Frame, Style, node
+from ..op import Range
 
 _LAYERS: dict = {}
 

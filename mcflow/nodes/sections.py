@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from ..engine.node import Progress, node
-from ..engine.types import Range
+from ..op import Progress, node
+from ..op import Range
 
 
 @node()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..engine.node import Style, node
+from ..op import Style, node
 
 
 @node(style={"select": {}})

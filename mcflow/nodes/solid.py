@@ -7,8 +7,8 @@ from fractions import Fraction
 from typing import Annotated, Any
 
 from ..engine.hashing import hash_struct
-from ..engine.node import node
-from ..engine.types import Range
+from ..op import node
+from ..op import Range
 
 
 @dataclass(frozen=True)

@@ -9,8 +9,8 @@ from typing import Annotated, Any, Literal
 
 from ..engine.code import module_hash
 from ..engine.hashing import hash_struct
-from ..engine.node import node
-from ..engine.types import Range
+from ..op import node
+from ..op import Range
 
 
 @lru_cache(maxsize=4)

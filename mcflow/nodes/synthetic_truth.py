@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..engine.node import node
+from ..op import node
 from .synthetic import SynthClip
 
 

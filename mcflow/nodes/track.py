@@ -5,8 +5,8 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Annotated, Any, Literal
 
-from ..engine.node import Checkpoint, File, Frames, Progress, node
-from ..engine.types import Range
+from ..op import Checkpoint, File, Frames, Progress, node
+from ..op import Range
 
 
 @node()

@@ -6,8 +6,8 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Annotated
 
-from ..engine.node import Frames, OutPath, Progress, node
-from ..engine.types import Range
+from ..op import Frames, OutPath, Progress, node
+from ..op import Range
 
 
 def _rate(info: dict) -> tuple[Fraction, Fraction | None]:

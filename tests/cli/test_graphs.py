@@ -16,7 +16,7 @@ from mcflow.cli import main
 from mcflow.engine.run import Runner
 from mcflow.engine.store import Store
 from mcflow.resources import data_dir
-from mcflow.spec import load_graph
+from mcflow import load_graph
 
 REPO = Path(__file__).resolve().parents[2]
 GRAPHS = sorted(data_dir("graphs").glob("*.yaml"))
@@ -37,7 +37,7 @@ def test_example_graph_runs(graph, workdir):
         assert main(["synth", "crossing", "--frames", "12", "--size", "320x180", "--camera", "pan"]) == 0
     assert main(["run", str(graph), *[a for s in sets for a in ("--set", s)], "-q"]) == 0
     g = load_graph(graph, sets)
-    from mcflow.engine.types import path_kind
+    from mcflow.op import path_kind
 
     for name in g.order:
         op = g.op(name)

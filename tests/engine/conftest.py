@@ -10,7 +10,7 @@ from types import SimpleNamespace
 
 import pytest
 
-HEAD = "from mcflow.engine.node import Frame, Style, node\nfrom mcflow_test_log import LOG\n\n"
+HEAD = "from mcflow.op import Frame, Style, node\nfrom mcflow_test_log import LOG\n\n"
 
 OPS = {
     "t_num": '''
@@ -58,7 +58,7 @@ def t_warn(*, value: int = 1) -> dict:
     return {"value": value}
 ''',
     "t_parts": '''
-from mcflow.engine.node import Checkpoint
+from mcflow.op import Checkpoint
 
 
 @node("t_parts")

@@ -9,9 +9,15 @@ import pytest
 
 from mcflow.engine.run import Runner
 from mcflow.engine.worker import forget_values
-from mcflow.spec import parse_graph
+from mcflow import spec as _spec
+from mcflow.nodes import all_ops
 
 from tests.engine.calllog import assert_ran
+
+
+def parse_graph(text, **kw):
+    """The spec's parse_graph over every registered op."""
+    return _spec.parse_graph(text, ops=all_ops(), **kw)
 
 CHAIN = """
 mcflow: 1

@@ -8,7 +8,13 @@ import pytest
 from mcflow.engine.run import Runner, RunError
 from mcflow.engine.store import Store
 from mcflow.engine.worker import forget_values
-from mcflow.spec import parse_graph
+from mcflow import spec as _spec
+from mcflow.nodes import all_ops
+
+
+def parse_graph(text, **kw):
+    """The spec's parse_graph over every registered op."""
+    return _spec.parse_graph(text, ops=all_ops(), **kw)
 
 
 def run(store, text, file="g.yaml"):

@@ -8,7 +8,7 @@ import yaml
 from mcflow.cli import main
 from mcflow.engine.run import Runner
 from mcflow.engine.store import Store
-from mcflow.spec import load_graph
+from mcflow import load_graph
 from tests.io import badmedia
 
 

@@ -13,7 +13,7 @@ import pytest
 from mcflow.cli import main
 from mcflow.engine.run import Runner
 from mcflow.engine.store import Store
-from mcflow.spec import load_graph
+from mcflow import load_graph
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "graphs" / "demo.yaml"

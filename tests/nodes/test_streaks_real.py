@@ -12,7 +12,7 @@ import pytest
 
 from mcflow.engine.run import Runner
 from mcflow.engine.store import Store
-from mcflow.spec import load_graph
+from mcflow import load_graph
 
 REPO = Path(__file__).resolve().parents[2]
 CLIP = REPO.parent / "shared" / "data" / "pingpong_bounce"

@@ -9,8 +9,16 @@ import pytest
 from mcflow import budget
 from mcflow.presets import RANGES, load_style, preset_names
 from mcflow.resources import data_dir
-from mcflow.spec import SpecError, load_graph, parse_graph
+from mcflow import load_graph
+from mcflow.spec import SpecError
+from mcflow import spec as _spec
+from mcflow.nodes import all_ops
 from mcflow.style import validate
+
+
+def parse_graph(text, **kw):
+    """The spec's parse_graph over every registered op."""
+    return _spec.parse_graph(text, ops=all_ops(), **kw)
 
 CUES = "  src: {op: solid}\n  r: {op: render, inputs: {frames: src, select: src, track: src}}\n"
 

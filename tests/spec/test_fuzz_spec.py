@@ -23,7 +23,14 @@ from hypothesis import strategies as st
 from mcflow.cli import main
 from mcflow.resources import data_dir
 from mcflow.safeyaml import load
-from mcflow.spec import Graph, SpecError, parse_graph
+from mcflow.spec import Graph, SpecError
+from mcflow import spec as _spec
+from mcflow.nodes import all_ops
+
+
+def parse_graph(text, **kw):
+    """The spec's parse_graph over every registered op."""
+    return _spec.parse_graph(text, ops=all_ops(), **kw)
 
 TEXTS = {p.stem: p.read_text(encoding="utf-8") for p in sorted(data_dir("graphs").glob("*.yaml"))}
 GRAPHS = {name: load(text).data for name, text in TEXTS.items()}

@@ -9,9 +9,16 @@ from typing import Annotated, Any
 
 import pytest
 
-from mcflow.engine.node import load_ops
-from mcflow.engine.types import DEFAULT_INT, INT_LIMIT, Range, check_value, coerce, type_name
-from mcflow.spec import SpecError, parse_graph, resolved_params
+from mcflow.nodes import all_ops as load_ops
+from mcflow.op import DEFAULT_INT, INT_LIMIT, Range, check_value, coerce, type_name
+from mcflow.spec import SpecError, resolved_params
+from mcflow import spec as _spec
+from mcflow.nodes import all_ops
+
+
+def parse_graph(text, **kw):
+    """The spec's parse_graph over every registered op."""
+    return _spec.parse_graph(text, ops=all_ops(), **kw)
 
 OPS = {name: op for name, op in load_ops().items() if op.module.startswith("mcflow.nodes.")}
 

@@ -170,7 +170,8 @@ def test_style_error_pickles_with_its_location(tmp_path):
 
 
 def test_set_style_preset_replaces_the_graph_style_then_edits_apply(tmp_path):
-    from mcflow.spec import SpecError, load_graph
+    from mcflow import load_graph
+    from mcflow.spec import SpecError
 
     g = write(tmp_path, "g.yaml", "mcflow: 1\nstyle: streaks\nnodes:\n  s: {op: solid, params: {frames: 2}}\n")
     assert load_graph(g).style["ghost"]["enabled"] is False
