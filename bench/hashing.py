@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mcflow.engine.hashing import hash_struct
+from mcflow.hashing import hash_struct
 
 REPO = Path(__file__).resolve().parents[1]
 

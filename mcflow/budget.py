@@ -24,7 +24,7 @@ Pure: stdlib only, plus :func:`mcflow.style.is_keyframes`.
 
 from __future__ import annotations
 
-from .style import is_keyframes
+from .keyframes import is_keyframes
 
 MAX_FRAME_PIXELS = 8192 * 8192      # 67 Mpx, 200 MB as RGB: an 8K UHD frame is 33 Mpx
 MAX_SOURCE_PIXELS = 3 * 10**10      # ~100000 frames of 640x360, ~14000 of 1080p: hours of tracking

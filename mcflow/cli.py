@@ -253,7 +253,7 @@ def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
             print(v.line())
         return 0
     if cmd == "graph":
-        from .engine.draw import as_text, write_picture
+        from .graph_picture import as_text, write_picture
         from .engine.run import Runner
 
         graph = _load(args)

@@ -24,6 +24,9 @@ do with a parameter:
               validated, and for per-frame ops resolved at frame ``t``.
 ``Checkpoint`` injected by the engine (whole-clip ops): ``get(name)`` / ``put(name,
               value)`` keep finished parts, so a killed run resumes; never hashed.
+``Code``      injected by the engine: the op's code identity (a hex string over its
+              module, the mcflow modules it imports and its ``files``), for values
+              that name their code later (a source's frame hashes); never hashed.
 
 **Param values.** Checking param values from YAML against an op's annotations.
 
@@ -75,6 +78,10 @@ class Checkpoint:
     value)``) so a whole-clip op killed half-way resumes from its last finished part."""
 
 
+class Code(str):
+    """Annotation: the engine injects the op's code identity here (see the module docstring)."""
+
+
 @dataclass(frozen=True)
 class Input:
     name: str
@@ -103,9 +110,10 @@ class Op:
     params: dict[str, Param]
     per_frame: bool = False
     style: dict[str, dict[str, Any]] = field(default_factory=dict)
-    shaders: tuple[str, ...] = ()
+    gl: bool = False
+    files: Callable[[], list] | None = None
     version: int = 1
-    inject: dict[str, str] = field(default_factory=dict)  # param -> "progress" | "style" | "checkpoint"
+    inject: dict[str, str] = field(default_factory=dict)  # param -> "progress" | "style" | "checkpoint" | "code"
 
     @property
     def module(self) -> str:
@@ -124,8 +132,8 @@ class Op:
 REGISTRY: dict[str, Op] = {}
 
 
-def node(name: str | None = None, *, per_frame: bool = False, style: dict | None = None,
-         shaders: tuple[str, ...] | list[str] = (), version: int = 1) -> Callable:
+def node(name: str | None = None, *, per_frame: bool = False, style: dict | None = None, gl: bool = False,
+         files: Callable[[], list] | None = None, version: int = 1) -> Callable:
     """Register a function as an op named ``name`` (default: the function's name).
 
     Parameters
@@ -134,15 +142,18 @@ def node(name: str | None = None, *, per_frame: bool = False, style: dict | None
         The op is called per output frame as ``fn(t, *inputs, **params)``.
     style
         ``{section: {param: default}}``: the style schema this op reads.
-    shaders
-        Names of the shader programs (``shaders/<name>.glsl``) it uses; their
-        sources are part of its key.
+    gl
+        The op draws with OpenGL: one context per process, so its frames are never computed by
+        threads sharing one.
+    files
+        Returns the paths of files beyond Python modules whose bytes are part of the op's code
+        (its shader programs and what they include); called when a key is made.
     version
         Bump to invalidate results when something the source hash cannot see changed.
     """
 
     def wrap(fn: Callable) -> Callable:
-        op = _make_op(name or fn.__name__, fn, per_frame, style or {}, tuple(shaders), version)
+        op = _make_op(name or fn.__name__, fn, per_frame, style or {}, gl, files, version)
         if op.name in REGISTRY and REGISTRY[op.name].fn.__qualname__ != fn.__qualname__:
             raise ValueError(f"op {op.name!r} is defined twice")
         REGISTRY[op.name] = op
@@ -152,7 +163,7 @@ def node(name: str | None = None, *, per_frame: bool = False, style: dict | None
     return wrap
 
 
-def _make_op(name, fn, per_frame, style, shaders, version) -> Op:
+def _make_op(name, fn, per_frame, style, gl, files, version) -> Op:
     sig = inspect.signature(fn)
     hints = typing.get_type_hints(fn, include_extras=True)
     inputs: list[Input] = []
@@ -180,12 +191,16 @@ def _make_op(name, fn, per_frame, style, shaders, version) -> Op:
             inject[p.name] = "style"
         elif ann is Checkpoint:
             inject[p.name] = "checkpoint"
+        elif ann is Code:
+            if per_frame:
+                raise TypeError(f"per-frame op {name!r} cannot take `Code` (a whole-clip op's frames name it)")
+            inject[p.name] = "code"
         else:
             params[p.name] = Param(p.name, ann, p.default)
     if style and "style" not in inject.values():
         raise TypeError(f"op {name!r} declares style sections but has no `*, style: Style` param")
     return Op(name=name, fn=fn, inputs=tuple(inputs), params=params, per_frame=per_frame,
-              style=style, shaders=shaders, version=version, inject=inject)
+              style=style, gl=gl, files=files, version=version, inject=inject)
 
 
 # ----------------------------------------------------------------------------- param values

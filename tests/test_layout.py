@@ -43,13 +43,104 @@ def test_only_render_imports_moderngl():
             assert path.relative_to(PKG).parts[0] == "render", f"{path} imports moderngl"
 
 
-def test_engine_finds_ops_only_through_load_ops():
-    for path in (PKG / "engine").glob("*.py"):
-        bad = {m for m in imports(path) if m.startswith("mcflow.nodes")}
-        if path.name == "node.py":
-            assert bad == {"mcflow.nodes"}, bad  # load_ops imports the package to register its ops
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PKG.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+MODULES = {module_name(p): p for p in PKG.rglob("*.py")}
+
+
+def mcflow_imports(path: Path) -> set[str]:
+    """The mcflow modules ``path`` imports (function-local imports included), each resolved to a
+    module file (``from pkg import name`` counts as ``pkg.name`` when that is a module)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    here = module_name(path).split(".")
+    package = here if path.name == "__init__.py" else here[:-1]
+    out: set[str] = set()
+
+    def resolve(name: str) -> str | None:
+        while name and name not in MODULES:
+            name = name.rpartition(".")[0]
+        return name or None
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = ".".join(package[:len(package) - node.level + 1] + [node.module or ""]) if node.level \
+                else node.module or ""
+            base = base.rstrip(".")
+            names = [f"{base}.{a.name}" if f"{base}.{a.name}" in MODULES else base for a in node.names]
         else:
-            assert not bad, f"{path.name} imports {bad} (ops are found through load_ops)"
+            continue
+        out.update(m for m in map(resolve, (n for n in names if n.startswith("mcflow"))) if m)
+    out.discard(module_name(path))
+    return out
+
+
+GRAPH = {m: mcflow_imports(p) for m, p in MODULES.items()}
+
+
+def test_no_import_cycle_between_any_two_modules():
+    import networkx as nx
+
+    g = nx.DiGraph([(a, b) for a, deps in GRAPH.items() for b in deps])
+    cycles = [sorted(c) for c in nx.strongly_connected_components(g) if len(c) > 1]
+    assert not cycles, f"import cycles: {cycles}"
+
+
+# the bottom layer: imports nothing of mcflow but each other
+BOTTOM = {"mcflow.op", "mcflow.keyframes", "mcflow.hashing", "mcflow.log", "mcflow.reads", "mcflow.atomic",
+          "mcflow.resources", "mcflow.budget"}
+
+
+def layer_of(module: str) -> str:
+    if module in BOTTOM:
+        return "bottom"
+    part = module.split(".")[1] if module.count(".") else ""
+    return part if part in (*PURE, "engine", "nodes") else "top"
+
+
+def test_the_op_contract_and_bottom_modules_import_only_each_other():
+    for m in BOTTOM:
+        assert GRAPH[m] <= BOTTOM, f"{m} imports {GRAPH[m] - BOTTOM}"
+    assert GRAPH["mcflow.op"] == set(), GRAPH["mcflow.op"]
+
+
+def test_engine_uses_only_the_op_contract_and_keyframes():
+    """The engine knows nothing about video, styles' schema, YAML or which ops exist."""
+    for m, deps in GRAPH.items():
+        if layer_of(m) == "engine":
+            bad = {d for d in deps if layer_of(d) not in ("engine", "bottom")}
+            assert not bad, f"{m} imports {bad}"
+            heavy = {n.split(".")[0] for n in imports(MODULES[m])} & {"cv2", "av", "moderngl", "yaml"}
+            assert not heavy, f"{m} imports {heavy}"
+
+
+def test_nodes_use_only_the_op_contract_and_the_pure_packages():
+    for m, deps in GRAPH.items():
+        if layer_of(m) == "nodes":
+            bad = {d for d in deps if layer_of(d) not in (*PURE, "bottom", "nodes")}
+            assert not bad, f"{m} imports {bad}"
+
+
+def test_pure_packages_import_nothing_above_them():
+    for m, deps in GRAPH.items():
+        if layer_of(m) in PURE:
+            bad = {d for d in deps if layer_of(d) not in (*PURE, "bottom")}
+            assert not bad, f"{m} imports {bad}"
+
+
+def test_spec_and_op_discovery_sit_above_the_engine():
+    """Nothing below the top imports the graph builder, the style schema or finds the ops."""
+    top_only = {"mcflow.spec", "mcflow.style", "mcflow.presets", "mcflow.safeyaml", "mcflow.cli", "mcflow"}
+    for m, deps in GRAPH.items():
+        if layer_of(m) != "top":
+            assert not deps & top_only, f"{m} imports {deps & top_only}"
+    finders = {m for m, p in MODULES.items() if "all_ops(" in p.read_text(encoding="utf-8")
+               and m != "mcflow.nodes"}
+    assert all(layer_of(m) == "top" for m in finders), finders
 
 
 def test_one_gl_context_maker():

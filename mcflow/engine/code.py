@@ -4,23 +4,23 @@ The hash covers the op's module and every ``mcflow`` module it imports,
 transitively (imports inside functions included), with docstrings and
 comments stripped, so editing a comment is a cache hit and reverting an edit
 is a hit again.  ``mcflow.engine`` and the op contract (``mcflow.op``) are
-left out: they decide keys, they do not compute results.  Shader programs an op declares are hashed with
-everything they ``#include``.
+left out: they decide keys, they do not compute results.  Files an op declares
+(``@node(files=...)``: its shader programs with what they include) are hashed
+by content.
 """
 
 from __future__ import annotations
 
 import ast
 import importlib.util
-import re
+import os
 import sys
 from functools import lru_cache
 from pathlib import Path
 
-from .hashing import hash_bytes, hash_struct
+from ..hashing import hash_bytes, hash_struct
 
-_SKIP = ("mcflow.engine", "mcflow.op")
-_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+_SKIP = ("mcflow.engine", "mcflow.op", "mcflow.hashing")
 
 
 _ROOT = Path(__file__).resolve().parents[1]  # the mcflow package folder
@@ -113,21 +113,12 @@ def module_hash(module: str) -> str:
     return hash_struct(["mcflow.Code/1", sorted(seen.items())])
 
 
-def shader_hash(names: tuple[str, ...], root: Path | None = None) -> str:
-    """Hash of the named ``shaders/<name>.glsl`` programs and every file they include."""
-    if not names:
+def files_hash(paths) -> str:
+    """Hash of the contents of ``paths`` (an op's declared files), each named relative to the folder
+    they share (so the key does not depend on where mcflow is installed)."""
+    if not paths:
         return ""
-    if root is None:
-        from ..resources import data_dir
-
-        root = data_dir("shaders")
-    seen: dict[str, str] = {}
-    todo = [f"{n}.glsl" for n in names]
-    while todo:
-        rel = todo.pop()
-        if rel in seen:
-            continue
-        text = (root / rel).read_text(encoding="utf-8")
-        seen[rel] = hash_bytes(text.encode())
-        todo.extend(_INCLUDE.findall(text))
-    return hash_struct(["mcflow.Shaders/1", sorted(seen.items())])
+    files = sorted({Path(p).resolve() for p in paths})
+    base = Path(os.path.commonpath([f.parent for f in files]))
+    return hash_struct(["mcflow.Files/1", [(f.relative_to(base).as_posix(), hash_bytes(f.read_bytes()))
+                                           for f in files]])

@@ -1,6 +1,6 @@
 """Running a graph: keys, cache hits and misses, early cutoff, per-frame ops.
 
-A node's key is ``hash_struct(["mcflow.Node/1", op, version, code, shaders,
+A node's key is ``hash_struct(["mcflow.Node/1", op, version, code, files,
 params, style, input data hashes])``.  Its output is stored once, and its
 *data* hash (the blob's content hash) is what downstream keys see, so an
 upstream recompute that yields identical bytes stops there (early cutoff).
@@ -21,11 +21,11 @@ from pathlib import Path
 from typing import Any
 
 from .. import keyframes
-from .code import module_hash, shader_hash
+from .code import files_hash, module_hash
 from .codec import encode
 from .executors import Executor, SerialExecutor
 from .frames import StoredFrames, set_active_store
-from .hashing import hash_struct
+from ..hashing import hash_struct
 from ..op import Op
 from .graph import Graph, resolved_params
 from .progress import ProgressFactory
@@ -170,7 +170,7 @@ class Runner:
         return self.ops[self.graph.nodes[name].op]
 
     def base(self, op: Op) -> list:
-        return [op.name, op.version, module_hash(op.module), shader_hash(op.shaders)]
+        return [op.name, op.version, module_hash(op.module), files_hash(op.files() if op.files else [])]
 
     def _canon(self, op: Op, params: dict, node: str) -> dict:
         out = {}
@@ -290,7 +290,8 @@ class Runner:
         args = self._inputs(name, op)
         kwargs = dict(planned.params)
         checkpoints = Checkpoints(self.store, planned.key)
-        injected = {"style": planned.style, "progress": self.progress.bind(name), "checkpoint": checkpoints}
+        injected = {"style": planned.style, "progress": self.progress.bind(name), "checkpoint": checkpoints,
+                    "code": hash_struct(["mcflow.OpCode/1", *self.base(op)[2:]])}
         for pname, what in op.inject.items():
             kwargs[pname] = injected[what]
         with _user_errors(name, op), collect() as said, collect_reads() as read:
@@ -337,7 +338,7 @@ class Runner:
                            tuple((t, *planned.frame_params[t]) for t in missing[i:i + CHUNK]), style_param)
                  for i in range(0, len(missing), CHUNK)]
         executor = self.executor
-        if op.shaders and executor.shares_process and executor.jobs > 1:
+        if op.gl and executor.shares_process and executor.jobs > 1:
             executor = SerialExecutor()  # one GL context per process: threads cannot share it
         bar = self.progress.bar(name, len(missing))
         try:

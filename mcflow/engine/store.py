@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any, Iterator
 
 from ..log import warn
-from .hashing import hash_bytes, hash_file, hash_path, hash_struct
+from ..hashing import hash_bytes, hash_file, hash_path, hash_struct
 
 RECORD_VERSION = 1
 

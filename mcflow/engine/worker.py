@@ -72,8 +72,8 @@ def compute_frames(task: FrameTask) -> list[tuple[int, str, int]]:
         kwargs = dict(params)
         if task.style_param:
             kwargs[task.style_param] = style
-        png = encode_frame(op.fn(t, *args, **kwargs))
-        out.append((t, store.put_blob(png), len(png)))
+        blob = encode_frame(op.fn(t, *args, **kwargs))
+        out.append((t, store.put_blob(blob), len(blob)))
     return out
 
 
@@ -92,7 +92,7 @@ class Checkpoints:
         self._names: set[str] = set()
 
     def _key(self, name: str) -> str:
-        from .hashing import hash_struct
+        from ..hashing import hash_struct
 
         return hash_struct(["mcflow.Checkpoint/1", self.key, name])
 

@@ -5,10 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Annotated, Any
 
-from ..engine.code import module_hash
-from ..engine.hashing import hash_file, hash_path, hash_struct
-from ..op import File, node
-from ..op import Range
+from ..hashing import hash_file, hash_path, hash_struct
+from ..op import Code, File, Range, node
 
 _READERS: dict[tuple, Any] = {}
 
@@ -19,8 +17,8 @@ class VideoClip:
 
     ``rate_from``: for an image folder whose frame rate came from a sidecar file (a ``meta.json``,
     mcflow's frame manifest), that file's path and content hash: part of what was read.
-    ``code``: hash of the reader code, so a change in how frames are decoded (colour, rotation)
-    gives new frame hashes downstream.
+    ``code``: the op's code identity (the readers it imports included), so a change in how frames
+    are decoded (colour, rotation) gives new frame hashes downstream.
     """
 
     path: str
@@ -60,7 +58,7 @@ class VideoClip:
 
 @node()
 def read_video(*, path: File, fps: Annotated[float, Range(0.1, 1000)] | None = None,
-               allow_gaps: bool = False) -> VideoClip:
+               allow_gaps: bool = False, code: Code) -> VideoClip:
     """A video file (mp4, mov, mkv, ...) or a folder of numbered PNG/JPG frames (rate: fps, or its meta.json)."""
     from pathlib import Path
 
@@ -79,6 +77,5 @@ def read_video(*, path: File, fps: Annotated[float, Range(0.1, 1000)] | None = N
         folder = isinstance(reader, ImageSequenceReader)
         sidecar = reader.fps_from if folder else None
     rate_from = None if sidecar is None else {"path": str(sidecar), "content": hash_file(sidecar)}
-    code = module_hash("mcflow.io.folder" if folder else "mcflow.io.video")
     return VideoClip(path=str(path), content=hash_path(path), info=info, fps=fps, allow_gaps=allow_gaps,
                      rate_from=rate_from, code=code)

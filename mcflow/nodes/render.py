@@ -25,7 +25,14 @@ def _layer(width: int, height: int):
     return _LAYERS[(width, height)]
 
 
-@node(per_frame=True, style={"streak": {}, "ghost": {}, "echo": {}}, shaders=("disc", "line"))
+def _shader_files() -> list:
+    """The GL programs ``render`` draws with, and what they include: part of its code."""
+    from ..render.programs import program_files
+
+    return [f for name in ("disc", "line") for f in program_files(name)]
+
+
+@node(per_frame=True, style={"streak": {}, "ghost": {}, "echo": {}}, gl=True, files=_shader_files)
 def render(t, frames: Frame, select, track, *, opacity: Annotated[float, Range(0, 1)] = 1.0,
            style: Style) -> Any:
     """Streak lines, ghosting lines and echoes of frame t as a premultiplied RGBA layer; `opacity` scales all."""

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Annotated, Any
 
-from ..engine.hashing import hash_struct
+from ..hashing import hash_struct
 from ..op import node
 from ..op import Range
 

@@ -7,10 +7,8 @@ from fractions import Fraction
 from functools import lru_cache
 from typing import Annotated, Any, Literal
 
-from ..engine.code import module_hash
-from ..engine.hashing import hash_struct
-from ..op import node
-from ..op import Range
+from ..hashing import hash_struct
+from ..op import Code, Range, node
 
 
 @lru_cache(maxsize=4)
@@ -28,7 +26,7 @@ class SynthClip:
 
     params: dict[str, Any]
     info: dict[str, Any]
-    code: str = ""  # hash of mcflow.synth: new scene code -> new frame hashes downstream
+    code: str = ""  # the op's code identity (mcflow.synth included): new scene code -> new frame hashes
 
     def scene(self):
         return _scene(tuple(sorted(self.params.items())))
@@ -53,7 +51,7 @@ def synthetic(*, scene: Literal["bounce", "pendulum", "crossing"] = "bounce",
               frames: Annotated[int, Range(1, 100_000)] = 90, fps: Annotated[float, Range(0.1, 1000)] = 30.0,
               seed: Annotated[int, Range(0, 2**31 - 1)] = 0, camera: Literal["static", "pan", "panzoom"] = "static",
               lighting: Annotated[float, Range(-0.99, 0.99)] = 0.0,
-              noise: Annotated[float, Range(0, 100)] = 0.0) -> SynthClip:
+              noise: Annotated[float, Range(0, 100)] = 0.0, code: Code) -> SynthClip:
     """A synthetic scene (bounce, pendulum, crossing) with ground truth."""
     if width < 16 or height < 16 or frames < 1:
         raise ValueError(f"scene size {width}x{height}, {frames} frames is too small (need >= 16x16, >= 1 frame)")
@@ -62,4 +60,4 @@ def synthetic(*, scene: Literal["bounce", "pendulum", "crossing"] = "bounce",
     rate = Fraction(fps).limit_denominator(1001)
     info = {"width": width, "height": height, "frames": frames, "fps": f"{rate.numerator}/{rate.denominator}",
             "time_base": f"{rate.denominator}/{rate.numerator}", "audio": None}
-    return SynthClip(params=params, info=info, code=module_hash("mcflow.synth"))
+    return SynthClip(params=params, info=info, code=code)

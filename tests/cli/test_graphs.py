@@ -81,7 +81,7 @@ def test_two_runs_of_one_graph_take_turns(tmp_path, capsys):
     graph = load_graph(g)
     store = Store(tmp_path / "cache")
     runner = Runner(graph, store)
-    from mcflow.engine.hashing import hash_struct
+    from mcflow.hashing import hash_struct
 
     done = threading.Event()
     with store.lock(hash_struct(["mcflow.Lock/1", str(graph.path)])):

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from mcflow.cli import main
-from mcflow.engine.hashing import hash_path
+from mcflow.hashing import hash_path
 
 REPO = Path(__file__).resolve().parents[2]
 

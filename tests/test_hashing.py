@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mcflow.engine.hashing import hash_bytes, hash_path, hash_struct
+from mcflow.hashing import hash_bytes, hash_path, hash_struct
 
 GOLDEN = [
     (None, "5d9d3974d3d519405bfdaaaa75028ef3"),

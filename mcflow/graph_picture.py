@@ -5,8 +5,8 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
-from ..atomic import write_bytes, write_text
-from ..spec import Graph
+from .atomic import write_bytes, write_text
+from .engine.graph import Graph
 
 BOX_W, BOX_H, GAP_X, GAP_Y, MARGIN = 150, 44, 60, 22, 20
 
