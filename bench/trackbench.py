@@ -425,7 +425,9 @@ def run_mcflow(frames, outlines: dict[str, np.ndarray], frame: int = 0, *, depth
             res.contours[name] = [np.asarray(tr.contour(t, res.homographies[t]), np.float64)
                                   for t in range(len(frames))]
     if depth:
-        res.depth = dict(result.depth or {})
+        from mcflow.depth.graph import order_features
+
+        res.depth = dict(order_features(result.evidence, list(result.features))[0].codes)
     res.seconds["total"] = sum(res.seconds.values())
     return res
 

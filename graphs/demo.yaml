@@ -13,9 +13,10 @@ nodes:
   source:    {op: synthetic, params: {scene: bounce, width: 640, height: 360, frames: 90, seed: 1}}
   camera:    {op: camera, inputs: {frames: source}}
   track:     {op: track, inputs: {frames: source, camera: camera}}
+  depth:     {op: depth, inputs: {track: track}}
   trails:    {op: trails, inputs: {track: track}}
   sections:  {op: sections, inputs: {trails: trails}}
   select:    {op: select, inputs: {sections: sections}}
-  render:    {op: render, inputs: {frames: source, select: select, track: track}, params: {opacity: 1.0}}
+  render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth}, params: {opacity: 1.0}}
   composite: {op: composite, inputs: {frames: source, layer: render}}
   write:     {op: write_video, inputs: {frames: composite}, params: {path: demo.mp4}}

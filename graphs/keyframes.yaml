@@ -15,9 +15,10 @@ nodes:
   source:    {op: synthetic, params: {scene: bounce, frames: 90, seed: 2}}
   camera:    {op: camera, inputs: {frames: source}}
   track:     {op: track, inputs: {frames: source, camera: camera}}
+  depth:     {op: depth, inputs: {track: track}}
   trails:    {op: trails, inputs: {track: track}}
   sections:  {op: sections, inputs: {trails: trails}}
   select:    {op: select, inputs: {sections: sections}}
-  render:    {op: render, inputs: {frames: source, select: select, track: track}}
+  render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth}}
   composite: {op: composite, inputs: {frames: source, layer: render}}
   write:     {op: write_video, inputs: {frames: composite}, params: {path: keyframes.mp4}}

@@ -10,10 +10,11 @@ nodes:
   source:  {op: synthetic, params: {scene: pendulum, frames: 60}}
   camera:  {op: camera, inputs: {frames: source}}
   track:   {op: track, inputs: {frames: source, camera: camera}}
+  depth:   {op: depth, inputs: {track: track}}
   trails:  {op: trails, inputs: {track: track}}
   sections: {op: sections, inputs: {trails: trails}}
   select:  {op: select, inputs: {sections: sections}}
-  render:  {op: render, inputs: {frames: source, select: select, track: track}, params: {opacity: 0.9}}
+  render:  {op: render, inputs: {frames: source, select: select, track: track, depth: depth}, params: {opacity: 0.9}}
   layer:   {op: write_layer, inputs: {layer: render}, params: {path: cues.mov}}
   pngs:    {op: write_layer, inputs: {layer: render}, params: {path: cues}}
   write:   {op: write_video, inputs: {frames: source}, params: {path: plate.mp4}}

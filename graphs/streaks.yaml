@@ -14,10 +14,11 @@ nodes:
   source:    {op: read_video, params: {path: clip.mp4}}
   camera:    {op: camera, inputs: {frames: source}}
   track:     {op: track, inputs: {frames: source, camera: camera}, params: {outlines: outlines.json}}
+  depth:     {op: depth, inputs: {track: track}}
   trails:    {op: trails, inputs: {track: track}}
   sections:  {op: sections, inputs: {trails: trails}}
   select:    {op: select, inputs: {sections: sections}}
-  render:    {op: render, inputs: {frames: source, select: select, track: track}}
+  render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth}}
   composite: {op: composite, inputs: {frames: source, layer: render}}
   write:     {op: write_video, inputs: {frames: composite}, params: {path: streaks.mp4}}
   diagram:   {op: cue_diagram, inputs: {frames: source, trails: trails, sections: sections, select: select, track: track},

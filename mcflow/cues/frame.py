@@ -64,16 +64,19 @@ def _behind(points: np.ndarray, last_two: np.ndarray) -> np.ndarray:
     return (points - centre) @ (v / speed) <= 0.5
 
 
-def frame_cues(select: Selection, tracks, t: int, style: dict, opacity: float = 1.0) -> list[FeatureCues]:
+def frame_cues(select: Selection, tracks, t: int, style: dict, opacity: float = 1.0, *,
+               depth=None) -> list[FeatureCues]:
     """The cues of frame ``t``, one group per feature with any, furthest feature first.
 
     Parameters
     ----------
     select : the chosen sections (:func:`mcflow.cues.hfilter.select_sections`).
-    tracks : :class:`mcflow.vision.tracks.TrackSet` (LCATs, camera, depth codes).
+    tracks : :class:`mcflow.vision.tracks.TrackSet` (LCATs, camera).
     t : frame index.
     style : ``{"streak", "ghost", "echo"}`` sections resolved at ``t``.
     opacity : multiplies every cue's opacity (0..1).
+    depth : :class:`mcflow.depth.model.DepthOrder` (the ``depth`` node) or a ``{feature: code}``
+        mapping, 0 = nearest; None: every feature at depth 0.
     """
     t_img = min(int(t), tracks.frames - 1)
     to_image = np.linalg.inv(np.asarray(tracks.homographies[t_img], np.float64))
@@ -96,7 +99,7 @@ def frame_cues(select: Selection, tracks, t: int, style: dict, opacity: float = 
         # feature's leading side for a frame; the discs there are dropped.
         keep = _behind(c, apply(to_image, pair))
         discs.setdefault(sec.feature, []).append((c[keep], r[keep], a[keep]))
-    depth = dict(tracks.depth or {})
+    depth = dict(getattr(depth, "codes", depth) or {})
     out = []
     for name, ft in tracks.features.items():
         lines = Polylines()

@@ -110,3 +110,21 @@ def depth_order(evidence: dict[tuple[str, str], int],
     """
     g, removed = break_cycles(occlusion_graph(evidence, features))
     return depth_codes(g), g, removed
+
+
+def order_features(evidence, features: Iterable[str]):
+    """The ``depth`` node's work: occlusion evidence ``(occluder, occluded, count)`` triples (or a
+    ``{(occluder, occluded): count}`` mapping) -> a :class:`mcflow.depth.model.DepthOrder`, with the
+    acyclic graph for drawing it.
+
+    Returns
+    -------
+    (DepthOrder, nx.DiGraph)
+    """
+    from .model import DepthOrder
+
+    ev = dict(evidence) if isinstance(evidence, dict) else {(a, b): int(n) for a, b, n in evidence}
+    codes, g, removed = depth_order(ev, list(features))
+    edges = tuple(sorted((a, b, int(d["weight"])) for a, b, d in g.edges(data=True)))
+    return DepthOrder(codes={k: int(v) for k, v in codes.items()}, edges=edges,
+                      removed=tuple((a, b, int(w)) for a, b, w in removed)), g

@@ -96,8 +96,9 @@ def _resolve_from(node: ast.ImportFrom, package: str) -> str | None:
     return ".".join(base + ([node.module] if node.module else []))
 
 
-def module_hash(module: str) -> str:
-    """Hash of ``module`` and the ``mcflow`` modules it reaches through imports."""
+def code_modules(module: str) -> dict[str, str]:
+    """``module`` and every ``mcflow`` module it reaches through imports (function-local ones
+    included; the engine and the op contract left out), each with the hash of its stripped source."""
     seen: dict[str, str] = {}
     todo = [module]
     while todo:
@@ -110,7 +111,12 @@ def module_hash(module: str) -> str:
         digest, deps = _stripped(path)
         seen[name] = digest
         todo.extend(deps)
-    return hash_struct(["mcflow.Code/1", sorted(seen.items())])
+    return seen
+
+
+def module_hash(module: str) -> str:
+    """Hash of ``module`` and the ``mcflow`` modules it reaches through imports."""
+    return hash_struct(["mcflow.Code/1", sorted(code_modules(module).items())])
 
 
 def files_hash(paths) -> str:

@@ -14,7 +14,7 @@ def track(frames: Frames, camera, *, outlines: File | dict | None = None, names:
           frame: Annotated[int, Range(0, 99_999)] | None = None, shrink_wrap: bool = True,
           points: Literal["harris", "color"] = "harris", threshold: Annotated[float, Range(0, 1)] = 0.5,
           progress: Progress, checkpoint: Checkpoint) -> Any:
-    """Per feature and frame an LCAT, contour, centroid, confidence and occluded flag, plus depth codes.
+    """Per feature and frame an LCAT, contour, centroid, confidence and occluded flag, plus occlusion evidence.
 
     `outlines`: a JSON file {"frame": F, "features": {NAME: [[x, y], ...]}}, a mask PNG (1..N ids; `names`,
     `frame`), or the same mapping inline; a `synthetic` source brings its own (frame 0) when omitted.

@@ -1,10 +1,10 @@
-"""The vision stage end to end for one clip: outlines -> tracks -> occlusion evidence -> depth."""
+"""The vision stage end to end for one clip: outlines -> tracks -> occlusion evidence (the depth order
+from that evidence is the ``depth`` node's, :mod:`mcflow.depth`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..depth.graph import depth_order
 from .occlusion import occlusion_evidence
 from .polygons import shrink_wrap as wrap
 from .tracker import track_features
@@ -14,7 +14,7 @@ from .tracks import TrackSet
 def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray], frame: int = 0, *,
                fps: float = 30.0, shrink_wrap: bool = True, points: str = "harris", threshold: float = 0.5,
                progress=None, checkpoint=None) -> TrackSet:
-    """Track the outlined features through a clip and order them by depth (Sec. 3.1-3.2).
+    """Track the outlined features through a clip and gather who occludes whom (Sec. 3.1-3.2).
 
     Parameters
     ----------
@@ -36,7 +36,7 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
 
     Returns
     -------
-    TrackSet with the depth codes from the occlusion graph.
+    TrackSet with the occlusion evidence.
     """
     first = frames.get(frame)
     h, w = first.shape[:2]
@@ -51,7 +51,5 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
                 checkpoint.put(f"feature {name}", done)
         feats[name] = done
     evidence = occlusion_evidence(frames, homographies, feats, progress=progress)
-    codes, _, _ = depth_order(evidence, list(feats))
     return TrackSet(fps=float(fps), width=int(w), height=int(h), homographies=np.asarray(homographies),
-                    features=feats, evidence=tuple((a, b, int(n)) for (a, b), n in sorted(evidence.items())),
-                    depth=codes)
+                    features=feats, evidence=tuple((a, b, int(n)) for (a, b), n in sorted(evidence.items())))

@@ -93,8 +93,8 @@ class TrackSet:
     """Every tracked feature of a clip, with the camera and the occlusion evidence.
 
     ``evidence`` lists ``(occluder, occluded, count)``: how often feature
-    ``occluder`` was seen hiding feature ``occluded`` (Sec. 3.2); ``depth`` is
-    the depth code per feature derived from it (0 = nearest).
+    ``occluder`` was seen hiding feature ``occluded`` (Sec. 3.2), from which the ``depth`` node
+    derives the depth order.
     """
 
     fps: float
@@ -103,7 +103,6 @@ class TrackSet:
     homographies: np.ndarray
     features: dict[str, FeatureTrack]
     evidence: tuple[tuple[str, str, int], ...] = ()
-    depth: dict[str, int] | None = None
 
     @property
     def frames(self) -> int:
@@ -121,5 +120,4 @@ class TrackSet:
                 for t in range(len(ft))]}
         return {"fps": float(self.fps), "frames": self.frames, "width": int(self.width),
                 "height": int(self.height), "features": feats,
-                "depth": {k: int(v) for k, v in (self.depth or {}).items()},
                 "camera": [h.tolist() for h in np.asarray(self.homographies, np.float64)]}

@@ -75,7 +75,9 @@ def test_output_option_export_graph_and_cache(workdir, capsys):
     assert main(["export", str(DEMO), "track", *SMALL, "-o", "track.json"]) == 0
     js = json.loads((workdir / "track.json").read_text())
     ball = js["features"]["ball"]["frames"]
-    assert len(ball) == 24 and js["frames"] == 24 and js["depth"] == {"ball": 0}
+    assert len(ball) == 24 and js["frames"] == 24 and "depth" not in js
+    assert main(["export", str(DEMO), "depth", *SMALL, "-o", "depth.json"]) == 0
+    assert json.loads((workdir / "depth.json").read_text()) == {"depth": {"ball": 0}, "edges": [], "removed": []}
     from mcflow.synth import make_scene
 
     truth = make_scene("bounce", width=160, height=96, frames=24, seed=1).truth.center["ball"]

@@ -35,10 +35,10 @@ def circle_track(path, radius: float = 10.0, *, name: str = "ball", n: int = 48,
                         error=np.zeros(T), occluded=np.zeros(T, bool))
 
 
-def track_set(*features: FeatureTrack, width: int = 160, height: int = 120, depth=None) -> TrackSet:
+def track_set(*features: FeatureTrack, width: int = 160, height: int = 120) -> TrackSet:
     T = len(features[0])
     return TrackSet(fps=30.0, width=width, height=height, homographies=np.tile(np.eye(3), (T, 1, 1)),
-                    features={f.name: f for f in features}, depth=depth or {f.name: 0 for f in features})
+                    features={f.name: f for f in features})
 
 
 def selection(*sections: SmoothSection, frames: int = 30) -> Selection:

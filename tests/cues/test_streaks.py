@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from mcflow.depth.model import DepthOrder
 from mcflow.cues.frame import frame_cues
 from mcflow.cues.streaks import (
     Polylines,
@@ -143,13 +144,12 @@ def test_echoes_outline_the_whole_feature_with_decay():
 def test_cues_hide_behind_nearer_features_only():
     ball, path = _moving_ball()
     wall = circle_track(np.tile([[100.0, 60.0]], (30, 1)), 15.0, name="wall")
-    tracks = track_set(ball, wall, depth={"ball": 1, "wall": 0})
+    tracks = track_set(ball, wall)
     sec = line_section(path[2] - (10, 0), path[25] - (10, 0), 2, 25)
     style = {"streak": STREAK, "ghost": GHOST, "echo": ECHO}
-    (fc,) = frame_cues(selection(sec), tracks, 20, style)
+    (fc,) = frame_cues(selection(sec), tracks, 20, style, depth=DepthOrder({"ball": 1, "wall": 0}))
     assert fc.feature == "ball" and len(fc.holes) == 2           # itself and the nearer wall
-    tracks = track_set(ball, wall, depth={"ball": 0, "wall": 1})
-    (fc,) = frame_cues(selection(sec), tracks, 20, style)
+    (fc,) = frame_cues(selection(sec), tracks, 20, style, depth={"ball": 0, "wall": 1})
     assert len(fc.holes) == 1
 
 

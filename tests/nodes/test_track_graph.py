@@ -27,7 +27,7 @@ def test_track_graph_exports_the_schema_and_tracks_the_crossing(workdir):
         assert (workdir / out).stat().st_size > 0, out
     assert main(["export", str(TRACK), "track", *sets, "-o", "tracks.json"]) == 0
     js = json.loads((workdir / "tracks.json").read_text())
-    assert set(js) == {"fps", "frames", "width", "height", "features", "depth", "camera"}
+    assert set(js) == {"fps", "frames", "width", "height", "features", "camera"}
     assert (js["frames"], js["width"], js["height"], js["fps"]) == (48, 480, 270, 30.0)
     assert len(js["camera"]) == 48 and np.asarray(js["camera"]).shape == (48, 3, 3)
     assert set(js["features"]) == {"ball", "box"}
@@ -36,7 +36,10 @@ def test_track_graph_exports_the_schema_and_tracks_the_crossing(workdir):
         assert set(feat["frames"][0]) == FRAME_KEYS
         assert [f["t"] for f in feat["frames"]] == list(range(48))
     truth = json.loads((workdir / "truth.json").read_text())
-    assert js["depth"] == truth["depth"], "the box passes in front of the ball"
+    assert main(["export", str(TRACK), "depth", *sets, "-o", "depth.json"]) == 0
+    order = json.loads((workdir / "depth.json").read_text())
+    assert order["depth"] == truth["depth"], "the box passes in front of the ball"
+    assert order["edges"] and all(a == "box" for a, _, _ in order["edges"])
     for name in ("ball", "box"):
         est = np.array([[f["cx"], f["cy"]] for f in js["features"][name]["frames"]])
         gt = np.asarray(truth["center"][name])

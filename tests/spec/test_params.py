@@ -170,7 +170,7 @@ def test_set_values_are_read_the_same_way(tmp_path):
 
 def test_keyframed_node_params_take_whole_float_frames(tmp_path):
     text = ("mcflow: 1\nnodes:\n  src: {op: solid}\n"
-            "  r: {op: render, inputs: {frames: src, select: src, track: src},"
+            "  r: {op: render, inputs: {frames: src, select: src, track: src, depth: src},"
             " params: {opacity: [{frame: 0, value: 0.5}, {frame: 1e1, value: 1}]}}\n")
     g = parse_graph(text, file="g.yaml", path=tmp_path / "g.yaml")
     kf = resolved_params(g.op("r"), g.nodes["r"])["opacity"]

@@ -48,4 +48,4 @@ def test_a_killed_track_resumes_with_the_features_it_finished(monkeypatch):
     for name in whole.features:
         a, b = whole.features[name], resumed.features[name]
         assert np.array_equal(a.lcat, b.lcat) and np.array_equal(a.confidence, b.confidence)
-    assert resumed.depth == whole.depth and resumed.evidence == whole.evidence
+    assert resumed.evidence == whole.evidence

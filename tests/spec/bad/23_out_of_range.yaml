@@ -3,4 +3,4 @@ mcflow: 1
 nodes:
   source: {op: synthetic}
   track: {op: synthetic_truth, inputs: {source: source}}
-  render: {op: render, inputs: {frames: source, select: track, track: track}, params: {opacity: [{frame: 0, value: 0.5}, {frame: 9, value: 2}]}}
+  render: {op: render, inputs: {frames: source, select: track, track: track, depth: track}, params: {opacity: [{frame: 0, value: 0.5}, {frame: 9, value: 2}]}}

@@ -2,4 +2,4 @@
 mcflow: 1
 nodes:
   src: {op: solid}
-  render: {op: render, inputs: {frames: src, select: src, track: src}, params: {opacity: .nan}}
+  render: {op: render, inputs: {frames: src, select: src, track: src, depth: src}, params: {opacity: .nan}}

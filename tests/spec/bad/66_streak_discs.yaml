@@ -3,4 +3,4 @@ mcflow: 1
 style: {base: sketchy, streak: {duration: 1000, spacing: 0.25, secondary: 16}}
 nodes:
   src: {op: synthetic}
-  render: {op: render, inputs: {frames: src, select: src, track: src}}
+  render: {op: render, inputs: {frames: src, select: src, track: src, depth: src}}

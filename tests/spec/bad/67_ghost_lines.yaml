@@ -3,4 +3,4 @@ mcflow: 1
 style: {base: default, ghost: {interval: 0.02}}
 nodes:
   src: {op: synthetic}
-  render: {op: render, inputs: {frames: src, select: src, track: src}}
+  render: {op: render, inputs: {frames: src, select: src, track: src, depth: src}}
