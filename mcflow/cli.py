@@ -296,13 +296,16 @@ def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
         return 0
     if cmd == "ops":
         from .nodes import all_ops
-        from .op import type_name
+        from .op import gives, takes, type_name
 
         for name, op in sorted(all_ops().items()):
             kind = " (per frame)" if op.per_frame else " (writes files)" if op.sink else ""
             print(f"{name}{kind}: {op.summary}")
             if op.inputs:
-                print(f"    inputs: {', '.join(i.name for i in op.inputs)}")
+                print("    inputs: " + ", ".join(i.name + (f" ({takes(i).describe()})" if takes(i) else "")
+                                              for i in op.inputs))
+            if gives(op):
+                print(f"    gives: {gives(op).describe()}")
             for p in op.params.values():
                 d = "required" if p.required else f"default {p.default!r}"
                 print(f"    {p.name}: {type_name(p.annotation)} ({d})")

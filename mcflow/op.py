@@ -57,12 +57,57 @@ class OutPath(str):
     """Annotation: an output file or folder path written by a sink op."""
 
 
+class Kind:
+    """Base of the kinds of value that flow on a graph's wires.
+
+    An op says what it gives with its return annotation (``-> Tracks``) and what each input takes
+    with the input's annotation (``track: Tracks``); loading a graph checks every wire against both
+    (a subclass is accepted where its base is taken). A per-frame op gives :class:`Frames`. Inputs
+    or returns annotated otherwise (or not at all) are not checked.
+    """
+
+    #: a short name for messages ("tracks", "frames"); the class name lowercased by default
+    label: str = ""
+
+    @classmethod
+    def describe(cls) -> str:
+        return cls.label or cls.__name__.lower()
+
+
+class Frames(Kind):
+    """A frame sequence: ``len(frames)``, ``frames.get(t)`` (an (H, W, C) uint8 array),
+    ``frames.frame_hash(t)`` (the identity of frame ``t``), ``frames.info`` (width, height, fps,
+    ...); iterating yields every frame in order. As an input annotation: the whole sequence,
+    streamed by the op. Sources subclass it and implement ``__len__``, ``get`` and ``frame_hash``."""
+
+    label = "frames"
+
+    def __iter__(self):
+        for t in range(len(self)):
+            yield self.get(t)
+
+
 class Frame:
-    """Annotation: one frame of a sequence input (per-frame ops only)."""
+    """Annotation: one frame of a :class:`Frames` input (per-frame ops only)."""
 
 
-class Frames:
-    """Annotation: a whole frame sequence input."""
+def gives(op: "Op") -> type | None:
+    """The kind an op's output is (:class:`Frames` for a per-frame op), or None when undeclared."""
+    return Frames if op.per_frame else op.output
+
+
+def takes(i: "Input") -> type | None:
+    """The kind an input takes, or None when undeclared."""
+    return Frames if i.kind in ("frame", "frames") else i.takes
+
+
+def wire_error(i: "Input", op: "Op") -> tuple[str, str] | None:
+    """(what input ``i`` takes, what ``op`` gives) when ``op``'s output cannot feed ``i``; None when
+    it can (or either side does not say)."""
+    want, have = takes(i), gives(op)
+    if want is None or have is None or issubclass(have, want):
+        return None
+    return want.describe(), have.describe()
 
 
 class Progress:
@@ -87,6 +132,7 @@ class Input:
     name: str
     kind: str  # "frame" | "frames" | "value"
     optional: bool = False
+    takes: type | None = None  # a Kind subclass, for a "value" input that declares one
 
 
 @dataclass(frozen=True)
@@ -112,6 +158,7 @@ class Op:
     style: dict[str, dict[str, Any]] = field(default_factory=dict)
     gl: bool = False
     files: Callable[[], list] | None = None
+    output: type | None = None  # the Kind it gives (whole-clip ops that declare one)
     version: int = 1
     inject: dict[str, str] = field(default_factory=dict)  # param -> "progress" | "style" | "checkpoint" | "code"
 
@@ -180,7 +227,7 @@ def _make_op(name, fn, per_frame, style, gl, files, version) -> Op:
         kind = "frame" if ann is Frame else "frames" if ann is Frames else "value"
         if kind == "frame" and not per_frame:
             raise TypeError(f"op {name!r}: `Frame` inputs need per_frame=True (use `Frames`)")
-        inputs.append(Input(p.name, kind, optional=p.default is not _MISSING))
+        inputs.append(Input(p.name, kind, optional=p.default is not _MISSING, takes=_kind_of(ann)))
     for p in sig.parameters.values():
         if p.kind is not p.KEYWORD_ONLY:
             continue
@@ -200,7 +247,12 @@ def _make_op(name, fn, per_frame, style, gl, files, version) -> Op:
     if style and "style" not in inject.values():
         raise TypeError(f"op {name!r} declares style sections but has no `*, style: Style` param")
     return Op(name=name, fn=fn, inputs=tuple(inputs), params=params, per_frame=per_frame,
-              style=style, gl=gl, files=files, version=version, inject=inject)
+              style=style, gl=gl, files=files, output=_kind_of(hints.get("return")), version=version,
+              inject=inject)
+
+
+def _kind_of(ann: Any) -> type | None:
+    return ann if isinstance(ann, type) and issubclass(ann, Kind) else None
 
 
 # ----------------------------------------------------------------------------- param values

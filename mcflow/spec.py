@@ -26,7 +26,7 @@ from typing import Any
 from . import budget
 from . import style as stylelib
 from .engine.graph import Graph, GraphCycle, NodeSpec, resolved_params, toposort
-from .op import Op, check_value, is_finite, type_name, with_default_range
+from .op import Op, check_value, is_finite, type_name, wire_error, with_default_range
 from .presets import RANGES, load_style
 from .reads import collect_reads
 from .safeyaml import YamlError, line_of, load, read_text
@@ -248,6 +248,13 @@ def _check_node(n: NodeSpec, nodes: dict, ops: dict, file: str, lines: dict, ove
         if i.name not in n.inputs and not i.optional:
             raise SpecError(f"missing input '{i.name}' for op '{n.op}'; wire it with `inputs: {{{i.name}: NODE}}`",
                             file, n.line, n.name)
+        if i.name in n.inputs:
+            src = nodes[n.inputs[i.name]]
+            kinds = wire_error(i, ops[src.op])
+            if kinds:
+                raise SpecError(f"input '{i.name}' takes {kinds[0]}, but node '{src.name}' (op {src.op}) gives "
+                                f"{kinds[1]}; wire a node that gives {kinds[0]}", file,
+                                line_of(lines, ("nodes", n.name, "inputs", i.name)) or n.line, n.name)
     for k, v in n.params.items():
         line = line_of(lines, ("nodes", n.name, "params", k)) or n.line
         if k not in op.params:

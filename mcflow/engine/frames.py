@@ -14,6 +14,8 @@ import zlib
 from dataclasses import dataclass
 from typing import Any
 
+from ..op import Frames
+
 _ACTIVE: list = []
 
 
@@ -66,7 +68,7 @@ def decode_frame(data: bytes):
 
 
 @dataclass(frozen=True)
-class StoredFrames:
+class StoredFrames(Frames):
     """A frame sequence whose frames are blobs in the store."""
 
     info: dict[str, Any]
@@ -81,10 +83,6 @@ class StoredFrames:
 
     def get(self, t: int):
         return decode_frame(active_store().get_blob(self.digests[t]))
-
-    def __iter__(self):
-        for t in range(len(self)):
-            yield self.get(t)
 
     def __mcflow_refs__(self) -> list[tuple[str, int]]:
         return list(zip(self.digests, self.sizes))

@@ -2,16 +2,17 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated
 
 from ..op import File, Frames, Progress, node
+from .kinds import Camera
 from ..op import Range
 
 
 @node()
 def camera(frames: Frames, *, reference: Annotated[int, Range(0, 99_999)] = 0, exclude: File | dict | None = None,
            max_corners: Annotated[int, Range(16, 20_000)] = 1000,
-           ransac_px: Annotated[float, Range(0.05, 50)] = 1.0, progress: Progress) -> Any:
+           ransac_px: Annotated[float, Range(0.05, 50)] = 1.0, progress: Progress) -> Camera:
     """Homographies frame -> reference frame (Harris + LK, RANSAC, Levenberg-Marquardt, chained).
 
     `exclude`: outlines (the `track` node's format) of moving features, kept out of the estimate.

@@ -5,11 +5,12 @@ from __future__ import annotations
 from typing import Annotated
 
 from ..op import Frames, OutPath, node
+from .kinds import Camera
 from ..op import Range
 
 
 @node()
-def camera_montage(frames: Frames, camera, *, path: OutPath = "camera.png",
+def camera_montage(frames: Frames, camera: Camera, *, path: OutPath = "camera.png",
                    every: Annotated[int, Range(1, 100_000)] = 10) -> dict:
     """Every `every`-th frame warped into the reference frame, viewports outlined, written to `path`."""
 

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from ..op import Frames, OutPath, node
+from .kinds import Sections, Selection, Tracks, Trails
 
 
 @node()
-def cue_diagram(frames: Frames, trails, sections, select, track, *, path: OutPath = "sections.png") -> dict:
+def cue_diagram(frames: Frames, trails: Trails, sections: Sections, select: Selection, track: Tracks, *, path: OutPath = "sections.png") -> dict:
     """Trails, smooth sections and the H-filter's choice side by side over the camera reference frame."""
     import numpy as np
 

@@ -2,19 +2,15 @@
 
 from __future__ import annotations
 
-from typing import Any
 
 from ..op import OutPath, node
+from .kinds import DepthCodes, Tracks
 
 
 @node()
-def depth(track, *, picture: OutPath | None = None) -> Any:
+def depth(track: Tracks, *, picture: OutPath | None = None) -> DepthCodes:
     """Depth codes (0 = nearest) from the tracks' occlusion evidence, cycle edges removed; `picture` draws the graph."""
     from ..depth.graph import order_features
-    from ..vision.tracks import TrackSet
-
-    if not isinstance(track, TrackSet):
-        raise ValueError("depth needs the output of a `track` node")
     order, graph = order_features(track.evidence, list(track.features))
     if picture:
         from ..atomic import write_image

@@ -6,13 +6,13 @@ from dataclasses import dataclass
 from typing import Annotated, Any
 
 from ..hashing import hash_file, hash_path, hash_struct
-from ..op import Code, File, Range, node
+from ..op import Code, File, Frames, Range, node
 
 _READERS: dict[tuple, Any] = {}
 
 
 @dataclass(frozen=True)
-class VideoClip:
+class VideoClip(Frames):
     """A clip on disk, identified by its content; frames are decoded on demand.
 
     ``rate_from``: for an image folder whose frame rate came from a sidecar file (a ``meta.json``,
@@ -51,14 +51,10 @@ class VideoClip:
     def get(self, t: int):
         return self._reader()[t]
 
-    def __iter__(self):
-        for t in range(len(self)):
-            yield self.get(t)
-
 
 @node()
 def read_video(*, path: File, fps: Annotated[float, Range(0.1, 1000)] | None = None,
-               allow_gaps: bool = False, code: Code) -> VideoClip:
+               allow_gaps: bool = False, code: Code) -> Frames:
     """A video file (mp4, mov, mkv, ...) or a folder of numbered PNG/JPG frames (rate: fps, or its meta.json)."""
     from pathlib import Path
 

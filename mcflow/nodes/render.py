@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 from ..op import Frame, Style, node
+from .kinds import DepthCodes, Selection, Tracks
 from ..op import Range
 
 _LAYERS: dict = {}
@@ -33,20 +34,11 @@ def _shader_files() -> list:
 
 
 @node(per_frame=True, style={"streak": {}, "ghost": {}, "echo": {}}, gl=True, files=_shader_files)
-def render(t, frames: Frame, select, track, depth, *, opacity: Annotated[float, Range(0, 1)] = 1.0,
+def render(t, frames: Frame, select: Selection, track: Tracks, depth: DepthCodes, *, opacity: Annotated[float, Range(0, 1)] = 1.0,
            style: Style) -> Any:
     """Streak lines, ghosting lines and echoes of frame t as a premultiplied RGBA layer; `opacity` scales all."""
     from ..cues.frame import frame_cues
-    from ..cues.model import Selection
-    from ..depth.model import DepthOrder
     from ..render.cues import draw_cues
-    from ..vision.tracks import TrackSet
 
-    if not isinstance(track, TrackSet):
-        raise ValueError("render needs the output of a `track` node as its `track` input")
-    if not isinstance(select, Selection):
-        raise ValueError("render needs the output of a `select` node as its `select` input")
-    if not isinstance(depth, DepthOrder):
-        raise ValueError("render needs the output of a `depth` node as its `depth` input")
     h, w = frames.shape[:2]
     return draw_cues(_layer(w, h), frame_cues(select, track, t, style, opacity, depth=depth))

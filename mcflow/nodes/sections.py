@@ -2,21 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated
 
 from ..op import Progress, node
+from .kinds import Sections, Trails
 from ..op import Range
 
 
 @node()
-def sections(trails, *, tolerance: Annotated[float, Range(0.05, 100)] = 1.0,
+def sections(trails: Trails, *, tolerance: Annotated[float, Range(0.05, 100)] = 1.0,
              min_speed: Annotated[float, Range(0, 1000)] = 0.5,
-             min_frames: Annotated[int, Range(2, 10000)] = 3, progress: Progress) -> Any:
+             min_frames: Annotated[int, Range(2, 10000)] = 3, progress: Progress) -> Sections:
     """Sections end where no conic fits within `tolerance` px RMS or the speed drops below `min_speed` px/frame."""
-    from ..cues.model import TrailSet
     from ..cues.sections import segment_trails
 
-    if not isinstance(trails, TrailSet):
-        raise ValueError("sections needs the output of a `trails` node")
     return segment_trails(trails, tolerance=tolerance, min_speed=min_speed, min_frames=min_frames,
                           progress=progress)

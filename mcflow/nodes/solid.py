@@ -7,12 +7,11 @@ from fractions import Fraction
 from typing import Annotated, Any
 
 from ..hashing import hash_struct
-from ..op import node
-from ..op import Range
+from ..op import Frames, Range, node
 
 
 @dataclass(frozen=True)
-class SolidClip:
+class SolidClip(Frames):
     """``frames`` frames of ``width`` x ``height`` RGB pixels, all ``color``."""
 
     color: tuple[int, int, int]
@@ -37,7 +36,7 @@ class SolidClip:
 @node()
 def solid(*, width: Annotated[int, Range(1, 16_384)] = 64, height: Annotated[int, Range(1, 16_384)] = 64,
           frames: Annotated[int, Range(1, 100_000)] = 10, fps: Annotated[float, Range(0.1, 1000)] = 24.0,
-          color: list[Annotated[int, Range(0, 255)]] = [0, 0, 0]) -> SolidClip:  # noqa: B006 - read-only default
+          color: list[Annotated[int, Range(0, 255)]] = [0, 0, 0]) -> Frames:  # noqa: B006 - read-only default
     """A clip of one solid RGB colour (0..255)."""
     if width < 1 or height < 1 or frames < 1:
         raise ValueError(f"a solid clip needs a positive size and frame count, got {width}x{height}x{frames}")

@@ -8,7 +8,8 @@ from functools import lru_cache
 from typing import Annotated, Any, Literal
 
 from ..hashing import hash_struct
-from ..op import Code, Range, node
+from ..op import Code, Frames, Range, node
+from .kinds import SynthFrames
 
 
 @lru_cache(maxsize=4)
@@ -21,7 +22,7 @@ def _scene(params: tuple):
 
 
 @dataclass(frozen=True)
-class SynthClip:
+class SynthClip(Frames):
     """A synthetic clip: regenerated frame by frame from its params (never stored whole)."""
 
     params: dict[str, Any]
@@ -40,10 +41,6 @@ class SynthClip:
     def get(self, t: int):
         return self.scene().frame(t)
 
-    def __iter__(self):
-        for t in range(len(self)):
-            yield self.get(t)
-
 
 @node()
 def synthetic(*, scene: Literal["bounce", "pendulum", "crossing"] = "bounce",
@@ -51,7 +48,7 @@ def synthetic(*, scene: Literal["bounce", "pendulum", "crossing"] = "bounce",
               frames: Annotated[int, Range(1, 100_000)] = 90, fps: Annotated[float, Range(0.1, 1000)] = 30.0,
               seed: Annotated[int, Range(0, 2**31 - 1)] = 0, camera: Literal["static", "pan", "panzoom"] = "static",
               lighting: Annotated[float, Range(-0.99, 0.99)] = 0.0,
-              noise: Annotated[float, Range(0, 100)] = 0.0, code: Code) -> SynthClip:
+              noise: Annotated[float, Range(0, 100)] = 0.0, code: Code) -> SynthFrames:
     """A synthetic scene (bounce, pendulum, crossing) with ground truth."""
     if width < 16 or height < 16 or frames < 1:
         raise ValueError(f"scene size {width}x{height}, {frames} frames is too small (need >= 16x16, >= 1 frame)")

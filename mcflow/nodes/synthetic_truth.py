@@ -3,16 +3,14 @@
 from __future__ import annotations
 
 from ..op import node
-from .synthetic import SynthClip
+from .kinds import SynthFrames, Truth
 
 
 @node()
-def synthetic_truth(source) -> dict:
+def synthetic_truth(source: SynthFrames) -> Truth:
     """Ground-truth centroid path, visibility and radius per feature of a ``synthetic`` source (to export and compare)."""
     import numpy as np
 
-    if not isinstance(source, SynthClip):
-        raise ValueError("synthetic_truth needs a `synthetic` source; use `track` on real video")
     truth = source.scene().truth
     return {"features": {name: {"center": np.asarray(truth.center[name], np.float32),
                                 "visible": np.asarray(truth.visible[name], np.float32),

@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from ..op import Checkpoint, File, Frames, Progress, node
+from .kinds import Camera, Tracks
 from ..op import Range
 
 
 @node()
-def track(frames: Frames, camera, *, outlines: File | dict | None = None, names: list[str] | None = None,
+def track(frames: Frames, camera: Camera, *, outlines: File | dict | None = None, names: list[str] | None = None,
           frame: Annotated[int, Range(0, 99_999)] | None = None, shrink_wrap: bool = True,
           points: Literal["harris", "color"] = "harris", threshold: Annotated[float, Range(0, 1)] = 0.5,
-          progress: Progress, checkpoint: Checkpoint) -> Any:
+          progress: Progress, checkpoint: Checkpoint) -> Tracks:
     """Per feature and frame an LCAT, contour, centroid, confidence and occluded flag, plus occlusion evidence.
 
     `outlines`: a JSON file {"frame": F, "features": {NAME: [[x, y], ...]}}, a mask PNG (1..N ids; `names`,

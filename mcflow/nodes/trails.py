@@ -2,20 +2,17 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated
 
 from ..op import node
+from .kinds import Tracks, Trails
 from ..op import Range
 
 
 @node()
-def trails(track, *, spacing: Annotated[float, Range(0.5, 50)] = 4.0,
+def trails(track: Tracks, *, spacing: Annotated[float, Range(0.5, 50)] = 4.0,
            min_speed: Annotated[float, Range(0, 1000)] = 0.5,
-           min_length: Annotated[int, Range(2, 10000)] = 3) -> Any:
+           min_length: Annotated[int, Range(2, 10000)] = 3) -> Trails:
     """Trailing-edge samples every `spacing` px linked frame to frame; trails shorter than `min_length` dropped."""
     from ..cues.trails import clip_trails
-    from ..vision.tracks import TrackSet
-
-    if not isinstance(track, TrackSet):
-        raise ValueError("trails needs the output of a `track` node")
     return clip_trails(track, spacing=spacing, min_speed=min_speed, min_length=min_length)

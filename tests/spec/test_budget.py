@@ -15,12 +15,13 @@ from mcflow import spec as _spec
 from mcflow.nodes import all_ops
 from mcflow.style import validate
 
+from .wiring import CUES
+
 
 def parse_graph(text, **kw):
     """The spec's parse_graph over every registered op."""
     return _spec.parse_graph(text, ops=all_ops(), **kw)
 
-CUES = "  src: {op: solid}\n  r: {op: render, inputs: {frames: src, select: src, track: src, depth: src}}\n"
 
 
 def refused(text: str, tmp_path: Path, sets=()) -> str:

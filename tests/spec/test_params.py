@@ -20,6 +20,8 @@ def parse_graph(text, **kw):
     """The spec's parse_graph over every registered op."""
     return _spec.parse_graph(text, ops=all_ops(), **kw)
 
+from .wiring import PRODUCERS, wires  # noqa: E402
+
 OPS = {name: op for name, op in load_ops().items() if op.module.startswith("mcflow.nodes.")}
 
 
@@ -68,13 +70,11 @@ def test_every_default_fits_its_annotation(name):
 
 
 def graph_for(op_name: str, params: dict) -> str:
-    """A one-op graph whose inputs are all wired to a solid source (types are checked at run)."""
+    """A graph of the op under test, ``n``, its inputs wired to producers of their kinds."""
     op = OPS[op_name]
     required = {p.name: "x.mp4" for p in op.params.values() if p.required}
-    wires = ", ".join(f"{i.name}: src" for i in op.inputs)
     body = ", ".join(f"{k}: {v}" for k, v in {**required, **params}.items())
-    return (f"mcflow: 1\nnodes:\n  src: {{op: solid}}\n"
-            f"  n: {{op: {op_name}, inputs: {{{wires}}}, params: {{{body}}}}}\n")
+    return f"mcflow: 1\nnodes:\n{PRODUCERS}  n: {{op: {op_name}, inputs: {wires(op_name)}, params: {{{body}}}}}\n"
 
 
 def load_error(text: str, tmp_path: Path) -> str:
@@ -169,8 +169,7 @@ def test_set_values_are_read_the_same_way(tmp_path):
 
 
 def test_keyframed_node_params_take_whole_float_frames(tmp_path):
-    text = ("mcflow: 1\nnodes:\n  src: {op: solid}\n"
-            "  r: {op: render, inputs: {frames: src, select: src, track: src, depth: src},"
+    text = (f"mcflow: 1\nnodes:\n{PRODUCERS}  r: {{op: render, inputs: {wires('render')},"
             " params: {opacity: [{frame: 0, value: 0.5}, {frame: 1e1, value: 1}]}}\n")
     g = parse_graph(text, file="g.yaml", path=tmp_path / "g.yaml")
     kf = resolved_params(g.op("r"), g.nodes["r"])["opacity"]
@@ -187,3 +186,18 @@ def test_a_long_chain_of_nodes_sorts_without_recursion(tmp_path):
     lines += [f"  n{i}: {{op: composite, inputs: {{frames: n{i - 1}, layer: n0}}}}" for i in range(1, 999)]
     g = parse_graph("\n".join(lines) + "\n", file="g.yaml", path=tmp_path / "g.yaml")
     assert g.order[0] == "n0" and g.order[-1] == "n998" and len(g.order) == 999
+
+
+def test_wires_are_checked_by_kind_a_subclass_fits_its_base():
+    from mcflow.nodes.kinds import SynthFrames, Tracks
+    from mcflow.op import Frames, Input, Op, wire_error
+
+    def op(gives, per_frame=False):
+        return Op("p", lambda: None, (), {}, per_frame=per_frame, output=gives)
+
+    frames_in, synth_in = Input("frames", "frames"), Input("source", "value", takes=SynthFrames)
+    assert wire_error(frames_in, op(SynthFrames)) is None          # synthetic frames are frames
+    assert wire_error(synth_in, op(Frames)) == ("synthetic frames", "frames")
+    assert wire_error(frames_in, op(None, per_frame=True)) is None  # a per-frame op gives frames
+    assert wire_error(Input("track", "value", takes=Tracks), op(None)) is None  # undeclared: not checked
+    assert wire_error(Input("x", "value"), op(Tracks)) is None

@@ -2,5 +2,11 @@
 mcflow: 1
 nodes:
   source: {op: synthetic}
-  track: {op: synthetic_truth, inputs: {source: source}}
-  render: {op: render, inputs: {frames: source, select: track, track: track, depth: track}, params: {opacity: [{frame: 0, value: 0.5}, {frame: 9, value: 2}]}}
+  truth: {op: synthetic_truth, inputs: {source: source}}
+  render: {op: render, inputs: {frames: source, select: sel, track: trk, depth: dep}, params: {opacity: [{frame: 0, value: 0.5}, {frame: 9, value: 2}]}}
+  cam: {op: camera, inputs: {frames: source}}
+  trk: {op: track, inputs: {frames: source, camera: cam}}
+  dep: {op: depth, inputs: {track: trk}}
+  trl: {op: trails, inputs: {track: trk}}
+  sec: {op: sections, inputs: {trails: trl}}
+  sel: {op: select, inputs: {sections: sec}}

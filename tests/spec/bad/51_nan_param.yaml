@@ -2,4 +2,11 @@
 mcflow: 1
 nodes:
   src: {op: solid}
-  render: {op: render, inputs: {frames: src, select: src, track: src, depth: src}, params: {opacity: .nan}}
+  syn: {op: synthetic}
+  render: {op: render, inputs: {frames: src, select: sel, track: trk, depth: dep}, params: {opacity: .nan}}
+  cam: {op: camera, inputs: {frames: syn}}
+  trk: {op: track, inputs: {frames: syn, camera: cam}}
+  dep: {op: depth, inputs: {track: trk}}
+  trl: {op: trails, inputs: {track: trk}}
+  sec: {op: sections, inputs: {trails: trl}}
+  sel: {op: select, inputs: {sections: sec}}
