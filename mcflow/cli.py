@@ -345,9 +345,9 @@ def _export(args) -> int:
 
     graph = _load(args)
     if args.node not in graph.nodes:
-        from .spec import _suggest
+        from .spec import suggest
 
-        raise UserError(f"{args.graph}: no node '{args.node}'{_suggest(args.node, graph.nodes)}")
+        raise UserError(f"{args.graph}: no node '{args.node}'{suggest(args.node, graph.nodes)}")
     store = _store(args)
     runner = Runner(graph, store)
     runner.run([args.node], also_writes=[] if args.output == "-" else [_place(args.output, "export -o")])

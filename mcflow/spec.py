@@ -69,7 +69,7 @@ def _read_yaml(text: str, file: str) -> tuple[Any, dict]:
     return doc.data, doc.lines
 
 
-def _suggest(name: str, options) -> str:
+def suggest(name: str, options) -> str:
     close = difflib.get_close_matches(str(name)[:100], [str(o) for o in options], n=1)
     return f" (did you mean '{close[0]}'?)" if close else ""
 
@@ -131,7 +131,7 @@ def parse_graph(text: str, *, file: str = "<graph>", path: Path | None = None,
                         file, lines.get(("mcflow",)))
     for key in data:
         if key not in TOP_KEYS:
-            raise SpecError(f"unknown top-level key {_show(key)}{_suggest(key, TOP_KEYS)}; allowed: "
+            raise SpecError(f"unknown top-level key {_show(key)}{suggest(key, TOP_KEYS)}; allowed: "
                             f"{', '.join(TOP_KEYS)}", file, lines.get((key,)))
     raw_nodes = data.get("nodes")
     if not isinstance(raw_nodes, dict) or not raw_nodes:
@@ -188,13 +188,13 @@ def _node(key: Any, body: Any, ops: dict[str, Op], file: str, lines: dict) -> No
         raise SpecError("a node must be a mapping {op: ..., inputs: {...}, params: {...}}", file, line, name)
     for k in body:
         if k not in NODE_KEYS:
-            raise SpecError(f"unknown key {_show(k)}{_suggest(k, NODE_KEYS)}; a node has op, inputs, params",
+            raise SpecError(f"unknown key {_show(k)}{suggest(k, NODE_KEYS)}; a node has op, inputs, params",
                             file, at(k), name)
     op = body.get("op")
     if not isinstance(op, str):
         raise SpecError("missing `op:`; name the operation this node runs", file, line, name)
     if op not in ops:
-        raise SpecError(f"unknown op {_show(op)}{_suggest(op, ops)}; run `mcflow ops` to list them",
+        raise SpecError(f"unknown op {_show(op)}{suggest(op, ops)}; run `mcflow ops` to list them",
                         file, at("op"), name)
     inputs = body.get("inputs") or {}
     params = body.get("params") or {}
@@ -211,12 +211,12 @@ def _node(key: Any, body: Any, ops: dict[str, Op], file: str, lines: dict) -> No
 def _apply_set(nodes: dict, parts: list[str], value: Any, item: str, ops: dict) -> dict:
     name, param = parts[0], ".".join(parts[1:])
     if name not in nodes:
-        raise SpecError(f"--set {_cut(item)}: no node '{name}'{_suggest(name, nodes)}", "--set")
+        raise SpecError(f"--set {_cut(item)}: no node '{name}'{suggest(name, nodes)}", "--set")
     n = nodes[name]
     op = ops[n.op]
     if param not in op.params:
         raise SpecError(f"--set {_cut(item)}: op '{n.op}' has no param '{param}'"
-                        f"{_suggest(param, op.params)}", "--set", None, name)
+                        f"{suggest(param, op.params)}", "--set", None, name)
     new = dict(nodes)
     new[name] = NodeSpec(n.name, n.op, n.inputs, {**n.params, param: value}, n.line)
     return new
@@ -237,10 +237,10 @@ def _check_node(n: NodeSpec, nodes: dict, ops: dict, file: str, lines: dict, ove
     for k, src in n.inputs.items():
         line = line_of(lines, ("nodes", n.name, "inputs", k)) or n.line
         if k not in known_inputs:
-            raise SpecError(f"unknown input {_show(k)} for op '{n.op}'{_suggest(k, known_inputs)}; "
+            raise SpecError(f"unknown input {_show(k)} for op '{n.op}'{suggest(k, known_inputs)}; "
                             f"its inputs are: {', '.join(sorted(known_inputs)) or 'none'}", file, line, n.name)
         if src not in nodes:
-            raise SpecError(f"input '{k}' names node {_show(src)}, which does not exist{_suggest(src, nodes)}",
+            raise SpecError(f"input '{k}' names node {_show(src)}, which does not exist{suggest(src, nodes)}",
                             file, line, n.name)
         if src == n.name:
             raise SpecError(f"input '{k}' feeds the node into itself", file, line, n.name)
@@ -258,7 +258,7 @@ def _check_node(n: NodeSpec, nodes: dict, ops: dict, file: str, lines: dict, ove
     for k, v in n.params.items():
         line = line_of(lines, ("nodes", n.name, "params", k)) or n.line
         if k not in op.params:
-            raise SpecError(f"unknown param {_show(k)} for op '{n.op}'{_suggest(k, op.params)}; "
+            raise SpecError(f"unknown param {_show(k)} for op '{n.op}'{suggest(k, op.params)}; "
                             f"its params are: {', '.join(sorted(op.params)) or 'none'}", file, line, n.name)
         ann = op.params[k].annotation
         item = overridden.get((n.name, k))

@@ -165,3 +165,14 @@ def test_cli_start_up_stays_light():
                 [node.module or ""] if isinstance(node, ast.ImportFrom) and not node.level else []
             heavy = [n for n in names if n.split(".")[0] in HEAVY]
             assert not heavy, f"{path.relative_to(PKG)} imports {heavy} at module level"
+
+
+def test_no_private_name_is_imported_from_another_module():
+    """What two modules share is public (or lives in the module that owns it)."""
+    bad = []
+    for m, path in MODULES.items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("mcflow")):
+                bad += [f"{m} imports {a.name} from {node.module or '.'}" for a in node.names
+                        if a.name.startswith("_") and not (a.name.startswith("__") and a.name.endswith("__"))]
+    assert not bad, bad

@@ -17,17 +17,17 @@ _MAX_AXIS = 1e5  # px: a larger ellipse is a straight stretch the parabola descr
 _GRID = 64  # coarse angles seeding the ellipse foot-point search
 
 
-def _points(points) -> np.ndarray:
+def as_points(points) -> np.ndarray:
     return np.asarray(points, dtype=np.float64).reshape(-1, 2)
 
 
-def _to_frame(origin, phi: float, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def to_frame(origin, phi: float, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     c, s = np.cos(phi), np.sin(phi)
     dx, dy = p[:, 0] - origin[0], p[:, 1] - origin[1]
     return c * dx + s * dy, -s * dx + c * dy
 
 
-def _from_frame(origin, phi: float, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+def from_frame(origin, phi: float, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     c, s = np.cos(phi), np.sin(phi)
     return np.stack([origin[0] + c * u - s * v, origin[1] + s * u + c * v], 1)
 
@@ -51,7 +51,7 @@ def fit_ellipse(points, *, refine: bool = True) -> np.ndarray | None:
         of the ``a`` axis, ``phi`` in [0, pi) (rad). None for fewer than 5 points, collinear or
         otherwise degenerate data, or a semi-axis over 1e5 px.
     """
-    p = _points(points)
+    p = as_points(points)
     if len(p) < 5 or not np.all(np.isfinite(p)):
         return None
     # centring and unit scale keep the scatter matrices well conditioned
@@ -94,13 +94,13 @@ def _refine_ellipse(params: np.ndarray, p: np.ndarray, iters: int = 10) -> np.nd
     (their derivative vanishes at the foot, so the Jacobian needs no d theta / d params)."""
 
     def residual(e, start=None):
-        th = _ellipse_foot(e, p, start)
+        th = ellipse_foot(e, p, start)
         a, b, phi = e[2:]
         c, s, ct, st = np.cos(phi), np.sin(phi), np.cos(th), np.sin(th)
         nl = np.stack([b * ct, a * st])
         nl /= np.maximum(np.linalg.norm(nl, axis=0), 1e-300)
         nw = np.stack([c * nl[0] - s * nl[1], s * nl[0] + c * nl[1]])
-        r = ((p - _ellipse_xy(e, th)) * nw.T).sum(1)
+        r = ((p - ellipse_xy(e, th)) * nw.T).sum(1)
         jac = -np.stack([nw[0], nw[1], nl[0] * ct, nl[1] * st, -nl[0] * b * st + nl[1] * a * ct], 1)
         return r, jac, th
 
@@ -151,11 +151,11 @@ def _conic_to_ellipse(k: np.ndarray) -> tuple[float, ...] | None:
     return float(x0), float(y0), float(np.sqrt(r[i])), float(np.sqrt(r[1 - i])), phi
 
 
-def _ellipse_foot(params, p: np.ndarray, start: np.ndarray | str | None = None) -> np.ndarray:
+def ellipse_foot(params, p: np.ndarray, start: np.ndarray | str | None = None) -> np.ndarray:
     """Eccentric angle of the ellipse point nearest each of ``p`` (n,). ``start`` replaces the
     grid search: angles (a warm start) or ``"fast"`` (the point's own eccentric angle)."""
     cx, cy, a, b, phi = params
-    u, v = _to_frame((cx, cy), phi, p)
+    u, v = to_frame((cx, cy), phi, p)
     if start is None:
         grid = np.linspace(0.0, 2 * np.pi, _GRID, endpoint=False)
         d2 = (a * np.cos(grid) - u[:, None]) ** 2 + (b * np.sin(grid) - v[:, None]) ** 2
@@ -183,9 +183,9 @@ def _ellipse_foot(params, p: np.ndarray, start: np.ndarray | str | None = None) 
     return np.where(dist2(th) <= dist2(best), th, best)
 
 
-def _ellipse_xy(params, th: np.ndarray) -> np.ndarray:
+def ellipse_xy(params, th: np.ndarray) -> np.ndarray:
     cx, cy, a, b, phi = params
-    return _from_frame((cx, cy), phi, a * np.cos(th), b * np.sin(th))
+    return from_frame((cx, cy), phi, a * np.cos(th), b * np.sin(th))
 
 
 def ellipse_distance(params, points) -> np.ndarray:
@@ -193,8 +193,8 @@ def ellipse_distance(params, points) -> np.ndarray:
 
     Grid-seeded Newton on the eccentric angle: ~1e-9 px, points near the centre included.
     """
-    p = _points(points)
-    return np.linalg.norm(_ellipse_xy(params, _ellipse_foot(params, p)) - p, axis=1)
+    p = as_points(points)
+    return np.linalg.norm(ellipse_xy(params, ellipse_foot(params, p)) - p, axis=1)
 
 
 def _parabola_cost(q: np.ndarray, phis: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray]:
@@ -241,7 +241,7 @@ def fit_parabola(points, *, precise: bool = True, phi_hint: float | None = None)
         that travel (first to last point) runs along +x', ``c0`` px, ``c1`` unitless, ``c2`` 1/px.
         None for fewer than 3 points or points with no spatial extent.
     """
-    p = _points(points)
+    p = as_points(points)
     if len(p) < 3 or not np.all(np.isfinite(p)):
         return None
     o = p.mean(0)
@@ -298,10 +298,10 @@ def fit_parabola(points, *, precise: bool = True, phi_hint: float | None = None)
     return np.array([o[0], o[1], best, c0, c1, c2])
 
 
-def _parabola_foot(params, p: np.ndarray) -> np.ndarray:
+def parabola_foot(params, p: np.ndarray) -> np.ndarray:
     """Frame abscissa x' of the parabola point nearest each of ``p`` (n,)."""
     ox, oy, phi, c0, c1, c2 = params
-    u, v = _to_frame((ox, oy), phi, p)
+    u, v = to_frame((ox, oy), phi, p)
     # stationary points of the squared distance: 2c2^2 x^3 + 3c1c2 x^2 + (1 + c1^2 + 2c2(c0 - v)) x
     # + c1(c0 - v) - u = 0; the foot on the tangent line at c2 = 0 is always a candidate
     cands = [(u - c1 * (c0 - v)) / (1.0 + c1 * c1)]
@@ -333,9 +333,9 @@ def _parabola_foot(params, p: np.ndarray) -> np.ndarray:
     return x[np.arange(len(x)), np.argmin(d2, 1)]
 
 
-def _parabola_xy(params, x: np.ndarray) -> np.ndarray:
+def parabola_xy(params, x: np.ndarray) -> np.ndarray:
     ox, oy, phi, c0, c1, c2 = params
-    return _from_frame((ox, oy), phi, x, c0 + c1 * x + c2 * x * x)
+    return from_frame((ox, oy), phi, x, c0 + c1 * x + c2 * x * x)
 
 
 def parabola_distance(params, points) -> np.ndarray:
@@ -343,5 +343,5 @@ def parabola_distance(params, points) -> np.ndarray:
 
     All real roots of the foot-point cubic in closed form, Newton-polished: ~1e-9 px.
     """
-    p = _points(points)
-    return np.linalg.norm(_parabola_xy(params, _parabola_foot(params, p)) - p, axis=1)
+    p = as_points(points)
+    return np.linalg.norm(parabola_xy(params, parabola_foot(params, p)) - p, axis=1)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .conics import _ellipse_foot, _ellipse_xy, _parabola_foot, _parabola_xy, _points, _to_frame
+from .conics import ellipse_foot, ellipse_xy, parabola_foot, parabola_xy, as_points, to_frame
 
 
 def project(kind: str, params, points, *, fast: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -37,11 +37,11 @@ def project(kind: str, params, points, *, fast: bool = False) -> tuple[np.ndarra
         Direction of the curve's tangent at each foot, rad, unwrapped along the sequence: its
         differences are how far the curve turns between consecutive feet.
     """
-    p = _points(points)
+    p = as_points(points)
     if kind == "ellipse":
         a, b = params[2], params[3]
-        th = _ellipse_foot(params, p, "fast" if fast else None)
-        dist = np.linalg.norm(_ellipse_xy(params, th) - p, axis=1)
+        th = ellipse_foot(params, p, "fast" if fast else None)
+        dist = np.linalg.norm(ellipse_xy(params, th) - p, axis=1)
         th = np.unwrap(th)
         heading = np.unwrap(np.arctan2(b * np.cos(th), -a * np.sin(th))) + params[4]
         mid = 0.5 * (th[1:] + th[:-1])
@@ -52,12 +52,12 @@ def project(kind: str, params, points, *, fast: bool = False) -> tuple[np.ndarra
         if fast:
             # first order: the foot on the tangent at the point's own abscissa
             ox, oy, phi, c0, c1, c2 = params
-            u, v = _to_frame((ox, oy), phi, p)
+            u, v = to_frame((ox, oy), phi, p)
             r, m = v - (c0 + c1 * u + c2 * u * u), c1 + 2.0 * c2 * u
             x, dist = u + r * m / (1.0 + m * m), np.abs(r) / np.sqrt(1.0 + m * m)
         else:
-            x = _parabola_foot(params, p)
-            dist = np.linalg.norm(_parabola_xy(params, x) - p, axis=1)
+            x = parabola_foot(params, p)
+            dist = np.linalg.norm(parabola_xy(params, x) - p, axis=1)
         step = np.diff(x) * np.hypot(1.0, params[4] + params[5] * (x[1:] + x[:-1]))
         heading = params[2] + np.arctan(params[4] + 2.0 * params[5] * x)
     else:
@@ -90,20 +90,20 @@ def curve_between(kind: str, params, first, last, samples: int = 64, *, through=
         arc length apart; all samples equal the foot when the two feet coincide.
     """
     samples = max(int(samples), 2)
-    ends = _points(np.stack([np.asarray(first, np.float64), np.asarray(last, np.float64)]))
+    ends = as_points(np.stack([np.asarray(first, np.float64), np.asarray(last, np.float64)]))
     dense = 32 * samples + 1
     if kind == "ellipse":
-        t0, t1 = _ellipse_foot(params, ends)
+        t0, t1 = ellipse_foot(params, ends)
         delta = t1 - t0
-        if through is not None and len(_points(through)) >= 2:
-            total = np.diff(np.unwrap(_ellipse_foot(params, _points(through)))[[0, -1]])[0]
+        if through is not None and len(as_points(through)) >= 2:
+            total = np.diff(np.unwrap(ellipse_foot(params, as_points(through)))[[0, -1]])[0]
             delta += 2 * np.pi * np.round((total - delta) / (2 * np.pi))
         else:
             delta = (delta + np.pi) % (2 * np.pi) - np.pi
-        par, evaluate = t0 + delta * np.linspace(0.0, 1.0, dense), _ellipse_xy
+        par, evaluate = t0 + delta * np.linspace(0.0, 1.0, dense), ellipse_xy
     elif kind == "parabola":
-        x0, x1 = _parabola_foot(params, ends)
-        par, evaluate = np.linspace(x0, x1, dense), _parabola_xy
+        x0, x1 = parabola_foot(params, ends)
+        par, evaluate = np.linspace(x0, x1, dense), parabola_xy
     else:
         raise ValueError(f"unknown conic kind {kind!r}: expected 'ellipse' or 'parabola'")
     cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(evaluate(params, par), axis=0), axis=1))])

@@ -26,7 +26,7 @@ _FLOATS_PER_DISC = 7  # cx, cy, radius, r, g, b, a
 _MIN_CAPACITY = 256
 
 
-def _as_inputs(centers, radii, colors) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def as_inputs(centers, radii, colors) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     centers = np.asarray(centers, dtype=np.float32)
     radii = np.asarray(radii, dtype=np.float32)
     colors = np.asarray(colors, dtype=np.float32)
@@ -44,7 +44,7 @@ def _as_inputs(centers, radii, colors) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return centers, radii, colors
 
 
-class _Target:
+class Target:
     """A premultiplied RGBA framebuffer (optionally multisampled) that instanced batches draw into."""
 
     def __init__(self, ctx: moderngl.Context, width: int, height: int, samples: int, owner: str):
@@ -109,7 +109,7 @@ class _Target:
         self._objects.clear()
 
 
-class _InstanceStream:
+class InstanceStream:
     """One instanced quad per row of a float32 staging array; the buffer grows by powers of two.
 
     ``layout`` is a moderngl buffer format with per-instance ``/i`` and ``names`` its attributes.
@@ -157,9 +157,9 @@ class _DiscBatch:
 
     def __init__(self, ctx: moderngl.Context):
         program = load_program("disc", ctx=ctx)
-        self.stream = _InstanceStream(ctx, program, _FLOATS_PER_DISC, "2f 1f 4f/i", ("in_center", "in_radius", "in_color"))
+        self.stream = InstanceStream(ctx, program, _FLOATS_PER_DISC, "2f 1f 4f/i", ("in_center", "in_radius", "in_color"))
 
-    def draw(self, target: _Target, centers: np.ndarray, radii: np.ndarray, colors: np.ndarray,
+    def draw(self, target: Target, centers: np.ndarray, radii: np.ndarray, colors: np.ndarray,
              blend: str = "over") -> None:
         n = centers.shape[0]
         if n == 0:
@@ -175,13 +175,13 @@ class _DiscBatch:
         self.stream.release()
 
 
-class _LayerOwner:
-    """What `DiscRenderer` and `mcflow.render.lines.CueLayer` share: one `_Target` and the draw
+class LayerOwner:
+    """What `DiscRenderer` and `mcflow.render.lines.CueLayer` share: one `Target` and the draw
     batches that feed it, released together (once), usable as a context manager."""
 
     def __init__(self, width: int, height: int, samples: int, ctx: moderngl.Context | None, owner: str):
         self.ctx = ctx if ctx is not None else get_context()
-        self._target = _Target(self.ctx, width, height, samples, owner)
+        self._target = Target(self.ctx, width, height, samples, owner)
         self.width, self.height, self.samples = self._target.width, self._target.height, self._target.samples
         self._discs = _DiscBatch(self.ctx)
         self._batches: list = [self._discs]
@@ -207,7 +207,7 @@ class _LayerOwner:
         self.release()
 
 
-class DiscRenderer(_LayerOwner):
+class DiscRenderer(LayerOwner):
     """Draws batches of anti-aliased translucent discs into a premultiplied RGBA layer.
 
     GL objects (framebuffer, instance buffer) live as long as the renderer and
@@ -262,7 +262,7 @@ class DiscRenderer(_LayerOwner):
             Premultiplied RGBA layer, row 0 = top of the image (``out`` if given).
         """
         self._check()
-        centers, radii, colors = _as_inputs(centers, radii, colors)
+        centers, radii, colors = as_inputs(centers, radii, colors)
         out = self._target.check_out(out)
         if clear:
             self._target.clear()

@@ -23,8 +23,8 @@ import moderngl
 import numpy as np
 
 from .context import check_gl_error
-from .discs import _as_inputs as _as_disc_inputs
-from .discs import _InstanceStream, _LayerOwner, _Target
+from .discs import as_inputs as _as_disc_inputs
+from .discs import InstanceStream, LayerOwner, Target
 from .programs import load_program
 
 # prev, p0, p1, next (2 each), colour at p0 and p1 (4 each), widths at prev, p0, p1, next
@@ -153,9 +153,9 @@ class _LineBatch:
 
     def __init__(self, ctx: moderngl.Context):
         program = load_program("line", ctx=ctx)
-        self.stream = _InstanceStream(ctx, program, _FLOATS_PER_SEGMENT, _LAYOUT, _NAMES)
+        self.stream = InstanceStream(ctx, program, _FLOATS_PER_SEGMENT, _LAYOUT, _NAMES)
 
-    def draw(self, target: _Target, rows: np.ndarray) -> None:
+    def draw(self, target: Target, rows: np.ndarray) -> None:
         n = rows.shape[0]
         if n == 0:
             return
@@ -167,7 +167,7 @@ class _LineBatch:
         self.stream.release()
 
 
-class CueLayer(_LayerOwner):
+class CueLayer(LayerOwner):
     """One premultiplied RGBA framebuffer that discs and lines are drawn into, in call order.
 
     Every draw blends with premultiplied "over" (``glBlendFunc(ONE, ONE_MINUS_SRC_ALPHA)``)

@@ -20,7 +20,7 @@ import cv2
 import numpy as np
 
 from .lcat import apply
-from .lcat_fit import _homography_jacobian, hs_image, sample
+from .lcat_fit import homography_jacobian, hs_image, sample
 
 _HS_BINS = 16          # per axis of the (S cos H, S sin H) plane
 _V_BINS = 4            # value bins (grey features: white vs grey vs black)
@@ -133,7 +133,7 @@ class ColorModel:
 
         def fun(q):
             comp, rel = self._geometry(q)
-            pimg, dpdq = _homography_jacobian(hinv, comp)
+            pimg, dpdq = homography_jacobian(hinv, comp)
             v, ok, gx, gy = sample(p, pimg, origin, grad=True)
             r = (v[:, 0] - self.target) * ok * w
             g = np.stack([gx[:, 0], gy[:, 0]], axis=1)[:, None, :] @ dpdq       # (N, 1, 2)

@@ -159,7 +159,7 @@ def ransac_lcat(src: np.ndarray, dst: np.ndarray, threshold: float = 2.0):
     return np.vstack([m, [0.0, 0.0, 1.0]]), inl.ravel().astype(bool)
 
 
-def _homography_jacobian(hinv: np.ndarray, q: np.ndarray):
+def homography_jacobian(hinv: np.ndarray, q: np.ndarray):
     """Image points ``hinv(q)`` (N, 2) and their (N, 2, 2) Jacobian d p / d q."""
     w = q @ hinv[2, :2] + hinv[2, 2]
     p = (q @ hinv[:2, :2].T + hinv[:2, 2]) / w[:, None]
@@ -226,7 +226,7 @@ class FeatureModel:
             cd = np.asarray(corr_dst, np.float64)
         def evaluate(q):
             comp, rel = self._geometry(q)
-            p, dpdq = _homography_jacobian(hinv, comp)
+            p, dpdq = homography_jacobian(hinv, comp)
             vals, valid, gx, gy = sample(img, p, origin, grad=True)
             res = (vals - self.values) * valid[:, None] / SIGMA_I                 # (N, 2)
             # d I / d comp (N, C) per compensated axis: the image gradient through the homography
