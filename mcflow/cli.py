@@ -11,23 +11,9 @@ import threading
 from pathlib import Path
 
 from . import __version__
+from .commands.common import UserError, graph_path, load, open_store, place, write_owned
 
 USER_ERROR = 2
-
-
-class UserError(Exception):
-    pass
-
-
-def _graph_path(arg: str) -> Path:
-    """A graph file; a bare name like ``demo`` also finds the graphs shipped with mcflow."""
-    p = Path(arg)
-    if p.exists() or p.suffix:
-        return p
-    from .resources import data_dir
-
-    shipped = data_dir("graphs") / f"{arg}.yaml"
-    return shipped if shipped.exists() else p
 
 
 def _size(text: str) -> int:
@@ -184,18 +170,6 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGTERM, previous)
 
 
-def _store(args):
-    from .engine.store import Store
-
-    return Store(args.cache) if args.cache else Store()
-
-
-def _load(args, extra_sets: list[str] | None = None):
-    from . import load_graph
-
-    return load_graph(_graph_path(args.graph), list(args.set) + (extra_sets or []))
-
-
 def _output_set(graph_path: Path, out: str | None) -> list[str]:
     """``-o OUT`` becomes ``--set WRITER.path=OUT`` for the graph's one writer node; with several
     writers it must name one (``-o NODE=OUT``)."""
@@ -216,24 +190,6 @@ def _output_set(graph_path: Path, out: str | None) -> list[str]:
     return [f"{sinks[0]}.path={json.dumps(out)}"]
 
 
-def _place(path: str, who: str, folder: bool | None = False):
-    """A path the command itself writes (a report, an export, outlines: files), for the output checks."""
-    from .engine.outputs import Place
-
-    return Place(Path(path).absolute(), who, folder=folder)
-
-
-def _write_owned(store, path: str, text: str) -> None:
-    """Write a file the CLI makes (report, export, outlines) atomically, and record it as mcflow's."""
-    from .atomic import write_text
-
-    try:
-        write_text(path, text)
-    except OSError as e:
-        raise UserError(f"cannot write {path}: {e.strerror or e}") from None
-    store.put_output(path, store.file_hash(path))
-
-
 def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
     cmd = args.command
     if cmd == "demo":
@@ -245,8 +201,8 @@ def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
         from .engine.explain import explain
         from .engine.run import Runner
 
-        graph = _load(args)
-        verdicts = explain(Runner(graph, _store(args)))
+        graph = load(args)
+        verdicts = explain(Runner(graph, open_store(args)))
         dirty = [v for v in verdicts if v.status != "cached"]
         print(f"{graph.path.name}: {len(dirty)} of {len(verdicts)} nodes would recompute")
         for v in verdicts:
@@ -256,12 +212,12 @@ def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
         from .graph_picture import as_text, write_picture
         from .engine.run import Runner
 
-        graph = _load(args)
+        graph = load(args)
         print(as_text(graph))
         if args.output:
-            store = _store(args)
+            store = open_store(args)
             runner = Runner(graph, store)
-            runner.check_paths([], [_place(args.output, "-o")])
+            runner.check_paths([], [place(args.output, "-o")])
             try:
                 path = write_picture(graph, args.output)
             except ValueError as e:
@@ -270,18 +226,22 @@ def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
             print(f"wrote {path}")
         return 0
     if cmd == "export":
-        return _export(args)
+        from .commands.export import export
+
+        return export(args)
     if cmd == "clean":
-        store = _store(args)
+        store = open_store(args)
         res = store.clean(older_than_days=args.older_than, max_bytes=args.max_size)
         print(f"{store.root}: removed {res['removed_records']} entries, {res['removed_bytes'] / 1e6:.1f} MB")
         return 0
     if cmd == "cache":
-        st = _store(args).stats()
+        st = open_store(args).stats()
         print(f"{st['root']}: {st['records']} entries, {st['blobs']} blobs, {st['bytes'] / 1e6:.1f} MB")
         return 0
     if cmd == "synth":
-        return _synth(args)
+        from .commands.synth import synth
+
+        return synth(args)
     if cmd == "styles":
         from . import stylesheet
         from .presets import preset_names
@@ -291,7 +251,7 @@ def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
         for n in names:
             print(f"{n:<{width}}  {stylesheet.describe(n)}")
         if args.thumbnails:
-            for path in stylesheet.thumbnails(args.thumbnails, store=_store(args), quiet=False):
+            for path in stylesheet.thumbnails(args.thumbnails, store=open_store(args), quiet=False):
                 print(f"wrote {path}")
         return 0
     if cmd == "ops":
@@ -319,10 +279,10 @@ def _run(args) -> int:
     from .engine.executors import make_executor
     from .engine.run import Runner
 
-    sets = _output_set(_graph_path(args.graph), getattr(args, "output", None))
-    graph = _load(args, sets)
-    store = _store(args)
-    also = [_place(args.report, "--report")] if args.report else []
+    sets = _output_set(graph_path(args.graph), getattr(args, "output", None))
+    graph = load(args, sets)
+    store = open_store(args)
+    also = [place(args.report, "--report")] if args.report else []
     executor = make_executor(args.executor, args.jobs)
     try:
         report = Runner(graph, store, executor, progress=not args.quiet and sys.stderr.isatty()).run(also_writes=also)
@@ -331,7 +291,7 @@ def _run(args) -> int:
         raise
     executor.close()
     if args.report:
-        _write_owned(store, args.report, json.dumps(report.to_json(), indent=2) + "\n")
+        write_owned(store, args.report, json.dumps(report.to_json(), indent=2) + "\n")
     done = report.computed()
     total = sum(r.seconds for r in report.nodes.values())
     print(f"{graph.path.name}: {len(done)} of {len(report.nodes)} nodes computed"
@@ -339,70 +299,3 @@ def _run(args) -> int:
     return 0
 
 
-def _export(args) -> int:
-    from .engine.run import Runner
-    from .export import to_jsonable
-
-    graph = _load(args)
-    if args.node not in graph.nodes:
-        from .spec import suggest
-
-        raise UserError(f"{args.graph}: no node '{args.node}'{suggest(args.node, graph.nodes)}")
-    store = _store(args)
-    runner = Runner(graph, store)
-    runner.run([args.node], also_writes=[] if args.output == "-" else [_place(args.output, "export -o")])
-    try:
-        text = json.dumps(to_jsonable(runner.value(args.node)), indent=1, allow_nan=False)
-    except (TypeError, ValueError) as e:
-        raise UserError(f"node '{args.node}' ({graph.nodes[args.node].op}) has no JSON form: {e}") from None
-    if args.output == "-":
-        print(text)
-    else:
-        _write_owned(store, args.output, text + "\n")
-    return 0
-
-
-def _synth(args) -> int:
-    from fractions import Fraction
-
-    from .export import to_jsonable
-    from .io import VideoInfo, write_video
-    from .synth import make_scene
-
-    from .engine.outputs import check_outputs
-
-    try:
-        w, h = (int(x) for x in args.size.lower().split("x"))
-    except ValueError:
-        raise UserError(f"--size {args.size!r}: expected WIDTHxHEIGHT, e.g. 640x360") from None
-    if not (32 <= w <= 4096 and 32 <= h <= 4096):
-        raise UserError(f"--size {args.size}: width and height must be 32..4096")
-    if not (0 <= args.lighting <= 1 and 0 <= args.noise <= 64):
-        raise UserError("--lighting must be 0..1 and --noise 0..64")
-    store = _store(args)
-    outs = [_place(args.output, "-o", folder=None), _place(args.outlines, "--outlines")]
-    outs += [_place(args.truth, "--truth")] if args.truth else []
-    check_outputs(outs, [], cache=store.root, wrote=store.wrote)
-    try:
-        scene = make_scene(args.scene, width=w, height=h, frames=args.frames, seed=args.seed, camera=args.camera,
-                           lighting=args.lighting, noise=args.noise)
-    except ValueError as e:
-        raise UserError(str(e)) from None
-    fps = Fraction(scene.fps).limit_denominator(1001)
-    info = VideoInfo(width=w, height=h, frames=len(scene), fps=fps, time_base=1 / fps)
-    try:
-        n = write_video(args.output, (scene.frame(t) for t in range(len(scene))), info)
-    except (ValueError, OSError) as e:
-        raise UserError(str(e)) from None
-    store.put_output(args.output, store.file_hash(args.output))
-    feats = ",\n".join(f'    {json.dumps(k)}: {json.dumps(np_round(v))}' for k, v in scene.outlines.items())
-    _write_owned(store, args.outlines, f'{{"frame": 0, "features": {{\n{feats}\n}}}}\n')
-    if args.truth:
-        _write_owned(store, args.truth, json.dumps(to_jsonable(scene.truth), indent=1) + "\n")
-    print(f"wrote {args.output} ({n} frames, {w}x{h}), {args.outlines}" + (f", {args.truth}" if args.truth else ""))
-    return 0
-
-
-def np_round(points, digits: int = 2) -> list:
-    """An (N, 2) array as a list of [x, y] rounded to ``digits`` decimals."""
-    return [[round(float(x), digits), round(float(y), digits)] for x, y in points]

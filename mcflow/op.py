@@ -1,40 +1,25 @@
 """The op contract: what a function declares to become a graph op, and how param values are checked.
 
-Nothing here imports the rest of mcflow: ops (``mcflow.nodes``), the engine and the graph builder
+Nothing here imports the rest of mcflow: the ops (``mcflow.nodes``), the engine and the graph builder
 all stand on it.
 
-**Ops.** The ``@node`` decorator: a plain function becomes a graph op.
+**Ops.** ``@node`` makes a plain function an op. Positional parameters are *inputs* (wired by
+``inputs:`` in a graph), keyword-only ones *params* (from ``params:``, a style or ``--set``). A
+per-frame op takes the frame index ``t`` first and is called once per output frame. Annotations say
+what the engine does with a parameter: ``Frame`` (per-frame ops: frame ``t`` of a frames input, its
+key depending on that frame alone), ``Frames`` (a whole sequence, streamed), a :class:`Kind` (the
+kind of value a wire carries, checked at load), ``File`` (an input path hashed by content),
+``OutPath`` (an output path: the op is a *sink*, rerun when its file is gone or changed); and,
+injected by the engine and never hashed, ``Progress`` (``progress(total, desc)`` -> a bar),
+``Style`` (the op's style sections, resolved at ``t`` for per-frame ops), ``Checkpoint``
+(``get``/``put`` of finished parts, so a killed whole-clip op resumes) and ``Code`` (the op's code
+identity, for values that name their code later, like a source's frame hashes).
 
-Positional parameters are *inputs* (wired by ``inputs:`` in a graph);
-keyword-only parameters are *params* (from ``params:``, a style or ``--set``).
-A per-frame op takes the frame index ``t`` as its first positional parameter
-and is called once per output frame.  Annotations say what the engine must
-do with a parameter:
-
-``Frame``     (per-frame ops) the input's frame ``t`` as an array; the frame key
-              depends on that frame alone, not on the whole sequence.
-``Frames``    a whole frame sequence (an object with ``len``, ``get(t)``,
-              ``frame_hash(t)`` and ``info``), streamed by the op.
-``File``      a path param hashed by content (relative to the working directory).
-``OutPath``   an output path: the op is a *sink* and is rerun if the file is gone
-              or changed.
-``Progress``  injected by the engine: ``progress(total, desc)`` returns a bar with
-              ``update(n)``; never hashed.
-``Style``     injected by the engine: the style sections named in ``style=``,
-              validated, and for per-frame ops resolved at frame ``t``.
-``Checkpoint`` injected by the engine (whole-clip ops): ``get(name)`` / ``put(name,
-              value)`` keep finished parts, so a killed run resumes; never hashed.
-``Code``      injected by the engine: the op's code identity (a hex string over its
-              module, the mcflow modules it imports and its ``files``), for values
-              that name their code later (a source's frame hashes); never hashed.
-
-**Param values.** Checking param values from YAML against an op's annotations.
-
-Numbers: NaN and infinities are never a param value; an integral float (``1e3`` in YAML) is
-accepted for an ``int`` and becomes that int (so it hashes like ``1000``); an int is accepted for
+**Param values.** NaN and infinities are never a param value; an integral float (``1e3`` in YAML)
+is accepted for an ``int`` and becomes that int (so it hashes like ``1000``); an int is accepted for
 a ``float`` and becomes a float. ``Annotated[int, Range(lo, hi)]`` bounds a number; an ``int``
-declared without a Range is still bounded by :data:`DEFAULT_INT` (ints reach C code, OpenCV and
-GL, as 32-bit values).
+declared without a Range is still bounded by :data:`DEFAULT_INT` (ints reach C code, OpenCV and GL,
+as 32-bit values).
 """
 
 from __future__ import annotations
@@ -66,11 +51,10 @@ class Kind:
     or returns annotated otherwise (or not at all) are not checked.
     """
 
-    #: a short name for messages ("tracks", "frames"); the class name lowercased by default
-    label: str = ""
+    label: str = ""  # a short name for messages ("tracks"); the class name lowercased by default
 
     @classmethod
-    def describe(cls) -> str:
+    def describe(cls) -> str:  # a name for messages
         return cls.label or cls.__name__.lower()
 
 

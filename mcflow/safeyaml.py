@@ -16,12 +16,11 @@ recursion PyYAML's composer cannot finish, and a tag for a Python object. Here:
   ``1_000``, ``0x1F``), by the implicit resolvers of :class:`Loader` (a SafeLoader subclass;
   PyYAML's own resolvers are untouched); dates stay strings; ``.nan`` and ``.inf`` are read as
   floats so the checks that know the parameter can refuse them by name;
-- files are read as UTF-8 (a BOM is fine), at most :data:`MAX_BYTES`; UTF-16, NUL bytes and
-  other encodings get one clear line.
+- files are read as UTF-8 (a BOM is fine), at most :data:`MAX_BYTES`; UTF-16, NUL bytes and other
+  encodings get one clear line.
 
 Errors are :class:`YamlError`: a one-line ``message``, the 1-based ``line`` where known, and
-``syntax`` True for plain YAML syntax errors. Callers add the file name. Pure: stdlib and
-PyYAML only.
+``syntax`` True for plain YAML syntax errors. Callers add the file name. Pure: stdlib and PyYAML.
 """
 
 from __future__ import annotations

@@ -10,8 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mcflow.cues import hfilter
-from mcflow.cues.hfilter import h_filter, overlap_area, section_terms, select_sections
+from mcflow.cues import overlap as overlap_mod
+from mcflow.cues.hfilter import h_filter, section_terms, select_sections
+from mcflow.cues.overlap import overlap_area
 from mcflow.cues.model import SectionSet, Selection, SmoothSection
 
 K = 64
@@ -303,9 +304,9 @@ def test_proximity_by_tree_and_by_table_agree(seed, monkeypatch):
     the two give the same selection, bit for bit."""
     sections = long_crowd(seed, 60)
     weights = {**DEFAULTS, "delta": 0.05, "w": 12.0, "lower_bound": 1.0}
-    monkeypatch.setattr(hfilter, "_DENSE_PAIRS", 1 << 62)
+    monkeypatch.setattr(overlap_mod, "DENSE_PAIRS", 1 << 62)
     table = h_filter(sections, **weights)
-    monkeypatch.setattr(hfilter, "_DENSE_PAIRS", 0)
+    monkeypatch.setattr(overlap_mod, "DENSE_PAIRS", 0)
     tree = h_filter(sections, **weights)
     assert table == tree and len(tree) > 5
 
@@ -319,12 +320,12 @@ def test_overlap_of_very_long_strokes_stays_small_in_memory(monkeypatch):
     a, b = section(zig, 0, 300), section(loop, 0, 300)
     dense = [replace(x, curve=np.asarray(pts, np.float64)) for x, pts in ((a, zig), (b, loop))]
     seen = []
-    apart = hfilter._apart
-    monkeypatch.setattr(hfilter, "_apart", lambda p, q, reach: seen.append((len(p) * len(q), apart(p, q, reach)))
+    apart = overlap_mod.apart
+    monkeypatch.setattr(overlap_mod, "apart", lambda p, q, reach: seen.append((len(p) * len(q), apart(p, q, reach)))
                         or seen[-1][1])
     assert overlap_area(dense[0], dense[1], 12.0) == 0.0
     # the boxes overlap, so proximity decided it: by the tree, over far more pairs than a table holds
-    assert len(seen) == 1 and seen[0][0] > 1000 * hfilter._DENSE_PAIRS and seen[0][1] is True
+    assert len(seen) == 1 and seen[0][0] > 1000 * overlap_mod.DENSE_PAIRS and seen[0][1] is True
     lengths = [np.linalg.norm(np.diff(x.curve, axis=0), axis=1).sum() for x in dense]
     assert min(lengths) > 40_000
 
