@@ -178,12 +178,7 @@ def test_no_private_name_is_imported_from_another_module():
     assert not bad, bad
 
 
-# still over the aim, to be split (issue 10); nothing may join them and they may only shrink
-OVER_400 = {"mcflow/engine/store.py": 493, "mcflow/vision/tracker.py": 456}
-
-
 def test_modules_stay_under_400_lines():
     for path in modules():
-        rel = path.relative_to(PKG.parent).as_posix()
         n = len(path.read_text(encoding="utf-8").splitlines())
-        assert n <= OVER_400.get(rel, 400), f"{rel}: {n} lines"
+        assert n <= 400, f"{path.relative_to(PKG.parent)}: {n} lines; split it by what its parts do"

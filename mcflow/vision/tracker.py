@@ -24,16 +24,12 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from .appearance import LEARN_MIN, AdaptiveModel, template_at_f, template_now, template_search
-from .colormodel import ColorModel, color_points
-from .kalman import LcatKalman
+from .appearance import LEARN_MIN, template_now, template_search
 from .lcat import apply, from_centered
-from .lcat_fit import FeatureModel, appearance_image, lcat_to_centered, ransac_lcat, sample
-from .polygons import polygon_mask
-from .tracks import FeatureTrack, polygon_centroid
+from .lcat_fit import appearance_image, lcat_to_centered, ransac_lcat
+from .tracked import TrackedFeature, coarse_sigma, init_feature
+from .tracks import FeatureTrack
 
-_GRID_POINTS = 200        # interior points of Eq. (2) per feature
-_MAX_CORNERS = 60
 _LK = dict(winSize=(21, 21), maxLevel=3,
            criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03))
 _FB_TOL = 1.5             # forward-backward LK disagreement (px) above which a point is dropped
@@ -45,93 +41,8 @@ _COLOR_WEIGHT = 2.0 * np.log(2.0)   # the colour fit's cost when replaced, as Eq
 _COLOR_STRENGTH = 1.5     # the colour term's weight in LM, in photometric residuals per point
 
 
-class _Feature:
-    """Everything tracked about one feature in one direction of time."""
-
-    def __init__(self, name, fine, coarse, lk_ref, center, size, lam, q0, template, color):
-        self.name, self.fine, self.coarse = name, fine, coarse   # AdaptiveModel (appearance.py)
-        self.color = color                  # colormodel.ColorModel of frame F
-        self.model = fine.model
-        self.lk_ref, self.center, self.size, self.lam = lk_ref, center, size, lam
-        self.template_f = template          # appearance.Template of frame F
-        self.template = template            # ... of the last confident frame
-        self.win = int(np.clip(2 * int(size / 6) + 1, 9, 21))   # LK window, odd, ~ size / 3
-        self.kf = LcatKalman(q0)
-        self.q_prev = q0
-        self.coasting = 0                   # frames since the last confident estimate
-        self.q_good = q0                    # the last estimate with L >= _CONFIDENT
-
-
 def _frame_getter(frames):
     return frames.get if hasattr(frames, "get") else frames.__getitem__
-
-
-def _mask_contour(mask: np.ndarray) -> np.ndarray:
-    cnts, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    c = max(cnts, key=cv2.contourArea)
-    c = cv2.approxPolyDP(c, 0.5, True)
-    return c.reshape(-1, 2).astype(np.float64)
-
-
-def _grid_points(mask: np.ndarray, n: int) -> np.ndarray:
-    ys, xs = np.nonzero(mask)
-    step = max(1, int(np.sqrt(len(xs) / n)))
-    keep = (xs % step == 0) & (ys % step == 0)
-    return np.stack([xs[keep], ys[keep]], axis=1).astype(np.float64)
-
-
-def _init_feature(name, poly_img, rgb, gray, hs_fine, h_ref, points, lam):
-    """Build the per-feature model at frame F. Returns (_Feature, contour_ref)."""
-    mask = polygon_mask(poly_img, (rgb.shape[1], rgb.shape[0]))  # outlines are shrink-wrapped upstream
-    contour_img = _mask_contour(mask)
-    contour_ref = apply(h_ref, contour_img)
-    center = polygon_centroid(contour_ref)
-    size = 2.0 * np.sqrt(max(mask.sum(), 1) / np.pi)          # equivalent diameter, image px
-    inner = cv2.erode(mask.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
-    if inner.sum() < 8:
-        inner = mask
-    grid_img = _grid_points(inner, _GRID_POINTS)
-    grid_ref = apply(h_ref, grid_img)
-    hs_coarse = appearance_image(rgb, _coarse_sigma(size))
-    vals_f = hs_fine[grid_img[:, 1].astype(int), grid_img[:, 0].astype(int)]
-    vals_c = hs_coarse[grid_img[:, 1].astype(int), grid_img[:, 0].astype(int)]
-
-    # E_occ: the points displaced by one diameter (8 directions) sample the surroundings.
-    e_dirs = []
-    for a in np.arange(8) * np.pi / 4:
-        disp = grid_img + size * np.array([np.cos(a), np.sin(a)])
-        v, ok = sample(hs_fine, disp)
-        if ok.mean() > 0.5:
-            e_dirs.append(float(((v[ok] - vals_f[ok]) ** 2).sum(axis=1).mean()))
-    v, ok = sample(hs_fine, grid_img + 0.5)
-    e_self = float(((v[ok] - vals_f[ok]) ** 2).sum(axis=1).mean()) if ok.any() else 0.0
-    # The most similar quarter of the surroundings, not their mean: on real video the feature
-    # is lost onto the background that resembles it most (grass, not the sky above it).
-    e_occ = float(np.percentile(e_dirs, 25)) if e_dirs else 0.1
-    e_occ = max(e_occ, 4.0 * e_self, 1e-4)
-    if lam is None:
-        lam = 2.0 * np.log(2.0) / (e_self + e_occ)
-
-    lk_mask = cv2.erode(mask.astype(np.uint8), np.ones((5, 5), np.uint8))
-    if points == "color":
-        lk_img = color_points(hs_fine, mask)
-    else:
-        c = cv2.goodFeaturesToTrack(gray, _MAX_CORNERS, 0.01, max(3.0, size / 12), mask=lk_mask,
-                                    blockSize=5)
-        lk_img = np.zeros((0, 2)) if c is None else c.reshape(-1, 2).astype(np.float64)
-    if len(lk_img) < 8:   # a flat feature: let LK try a sparse grid too (flat points fail LK's test)
-        lk_img = np.vstack([lk_img, _grid_points(lk_mask.astype(bool) if lk_mask.any() else mask, 30)])
-    q0 = np.array([0.0, 0.0, center[0], center[1]])
-    feat = _Feature(name, AdaptiveModel(FeatureModel(grid_ref, vals_f, center, e_occ)),
-                    AdaptiveModel(FeatureModel(grid_ref, vals_c, center, e_occ)), apply(h_ref, lk_img),
-                    center, size, lam, q0, template_at_f(hs_fine, mask, h_ref),
-                    ColorModel(rgb, mask, h_ref, grid_ref, center, size))
-    return feat, contour_ref
-
-
-def _coarse_sigma(size: float) -> float:
-    """Blur (px) of the coarse level, used when no correspondences guide the refinement."""
-    return max(2.0, 0.08 * size)
 
 
 def _crop_corners(x0, y0, x1, y1):
@@ -264,7 +175,7 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
                     best = len(cands) - 1
         start, corr = cands[best], corrs[best]
         if len(cands) == 1:   # no correspondences: converge on a blurred image first
-            coarse = cv2.GaussianBlur(raw, (0, 0), _coarse_sigma(f.size))
+            coarse = cv2.GaussianBlur(raw, (0, 0), coarse_sigma(f.size))
             start = f.coarse.model.refine(start, coarse, org, hinv_cur)
         # A partly hidden feature keeps the predicted scale and rotation (see FeatureModel.refine).
         free = (True,) * 4
@@ -294,7 +205,7 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
             f.q_good = q
         if lik > LEARN_MIN:
             f.fine.learn(q, fine, org, hinv_cur, lik)
-            f.coarse.learn(q, cv2.GaussianBlur(raw, (0, 0), _coarse_sigma(f.size)), org, hinv_cur, lik)
+            f.coarse.learn(q, cv2.GaussianBlur(raw, (0, 0), coarse_sigma(f.size)), org, hinv_cur, lik)
             if lik >= _CONFIDENT:
                 f.template = template_now(f.template_f, f.center, q, fine, org, h_cur) or f.template
         out.append((q, e, lik))
@@ -400,7 +311,7 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
     names = list(outlines)
     inits = {}
     for name in names:
-        inits[name] = _init_feature(name, np.asarray(outlines[name], np.float64), rgb_f, gray_f, hs_f,
+        inits[name] = init_feature(name, np.asarray(outlines[name], np.float64), rgb_f, gray_f, hs_f,
                                     hom[frame], points, lam)
     q = {n: np.zeros((n_frames, 4)) for n in names}
     e = {n: np.zeros(n_frames) for n in names}
@@ -441,8 +352,8 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
     return tracks
 
 
-def _fresh(f: _Feature) -> _Feature:
-    return _Feature(f.name, f.fine.copy(), f.coarse.copy(), f.lk_ref, f.center, f.size, f.lam,
+def _fresh(f: TrackedFeature) -> TrackedFeature:
+    return TrackedFeature(f.name, f.fine.copy(), f.coarse.copy(), f.lk_ref, f.center, f.size, f.lam,
                     f.q_prev.copy(), f.template_f, f.color)
 
 
