@@ -182,3 +182,19 @@ def test_modules_stay_under_400_lines():
     for path in modules():
         n = len(path.read_text(encoding="utf-8").splitlines())
         assert n <= 400, f"{path.relative_to(PKG.parent)}: {n} lines; split it by what its parts do"
+
+
+def test_each_equation_of_the_paper_has_one_home():
+    """`Eq. (N):` opens the docstring of the one function that implements equation N (a newcomer's
+    grep finds it); Eqs. (4)-(9), deformation, get theirs when they land."""
+    homes: dict[int, list[str]] = {}
+    for m, path in MODULES.items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                doc = ast.get_docstring(node) or ""
+                if doc.startswith("Eq. ("):
+                    n = int(doc[len("Eq. ("):doc.index(")")])
+                    homes.setdefault(n, []).append(f"{m}.{node.name}")
+    for n in (1, 2, 3):
+        assert len(homes.get(n, [])) == 1, (n, homes.get(n))
+    assert all(len(v) == 1 for v in homes.values()), homes

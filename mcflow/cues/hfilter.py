@@ -68,7 +68,8 @@ def h_filter(
     lower_bound: float,
     max_count: int | None = None,
 ) -> list[tuple[int, float]]:
-    """Greedy selection of streak-line sections by Eq. (3).
+    """Eq. (3): the greedy selection of streak-line sections, each step adding the section that
+    maximises ``alpha v + beta L - gamma D - delta omega + zeta rho``.
 
     Parameters
     ----------

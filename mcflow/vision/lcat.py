@@ -11,7 +11,7 @@ import numpy as np
 
 
 def lcat_matrix(s: float, theta: float, u: float, v: float) -> np.ndarray:
-    """The 3x3 matrix of an LCAT.
+    """Eq. (1): the 3x3 matrix of an LCAT, ``M(s, theta, u, v) = T(u, v) R(theta) S(s)``.
 
     Parameters
     ----------

@@ -193,8 +193,9 @@ class FeatureModel:
         return rel + q[2:4], rel
 
     def energy(self, q, img, origin, hinv) -> tuple[float, float]:
-        """``(E, inside)``: Eq. (2) at centred parameters ``q`` in the frame crop ``img``, and the
-        fraction of points that could be sampled (the rest count ``e_occ`` each)."""
+        """Eq. (2): ``(E, inside)``, the mean squared colour difference of the feature's points
+        mapped by the centred parameters ``q`` into the frame crop ``img``, and the fraction of
+        points that could be sampled (the rest count ``e_occ`` each)."""
         comp, _ = self._geometry(np.asarray(q, np.float64))
         vals, valid = sample(img, apply(hinv, comp), origin)
         d2 = ((vals - self.values) ** 2).sum(axis=1)
