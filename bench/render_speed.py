@@ -35,7 +35,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from mcflow.render.context import describe
-from mcflow.render.lines import CueLayer
+from mcflow.render.layer import CueLayer
 
 WIDTH, HEIGHT = 1280, 720
 SEED = 20240612

@@ -198,3 +198,8 @@ def test_each_equation_of_the_paper_has_one_home():
     for n in (1, 2, 3):
         assert len(homes.get(n, [])) == 1, (n, homes.get(n))
     assert all(len(v) == 1 for v in homes.values()), homes
+
+
+def test_no_module_is_called_draw():
+    """Each drawing module is named by what it draws (there were four `draw.py`s)."""
+    assert not [p for p in modules() if p.name == "draw.py"]

@@ -3,7 +3,7 @@ lines, polylines for ghosting lines and futurist echoes.
 
 The geometry lives in compensated coordinates (:mod:`mcflow.cues.model`); every function takes
 ``to_image``, the 3x3 map from compensated pixels to frame t's pixels (the inverse of frame t's
-camera homography), and returns frame-t pixels ready for :class:`mcflow.render.lines.CueLayer`.
+camera homography), and returns frame-t pixels ready for :class:`mcflow.render.layer.CueLayer`.
 Colours are straight RGBA in 0..1.
 """
 
@@ -105,7 +105,7 @@ def _sweep(section, t, duration, style, to_image, offset, wobble, weight, freq, 
 
 @dataclass
 class Polylines:
-    """Packed polylines for :meth:`mcflow.render.lines.CueLayer.lines` (frame-t pixels)."""
+    """Packed polylines for :meth:`mcflow.render.layer.CueLayer.lines` (frame-t pixels)."""
 
     points: list = field(default_factory=list)
     colors: list = field(default_factory=list)

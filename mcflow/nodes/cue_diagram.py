@@ -12,7 +12,7 @@ def cue_diagram(frames: Frames, trails: Trails, sections: Sections, select: Sele
     import numpy as np
 
     from ..atomic import write_image
-    from ..cues.draw import draw_sections
+    from ..cues.diagram import draw_sections
 
     hom = np.asarray(track.homographies, np.float64)
     ref = int(np.argmin([np.abs(h - np.eye(3)).sum() for h in hom]))  # the frame the camera maps to itself

@@ -14,7 +14,7 @@ def depth(track: Tracks, *, picture: OutPath | None = None) -> DepthCodes:
     order, graph = order_features(track.evidence, list(track.features))
     if picture:
         from ..atomic import write_image
-        from ..depth.draw import draw_graph
+        from ..depth.picture import draw_graph
 
         write_image(picture, draw_graph(graph, order.codes, list(order.removed)))
     return order

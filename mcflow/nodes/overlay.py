@@ -11,6 +11,6 @@ from .kinds import DepthCodes, Tracks
 @node(per_frame=True)
 def overlay(t, frames: Frame, track: Tracks, depth: DepthCodes) -> Any:
     """Contours, centroids, occlusion state and depth codes over frame t."""
-    from ..vision.draw import draw_tracks
+    from ..vision.track_overlay import draw_tracks
 
     return draw_tracks(frames, track, t, dict(depth.codes))

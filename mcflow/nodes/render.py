@@ -20,7 +20,7 @@ _LAYERS: dict = {}
 def _layer(width: int, height: int):
     """One cue layer per frame size, kept for the life of the process (one GL context)."""
     if (width, height) not in _LAYERS:
-        from ..render.lines import CueLayer
+        from ..render.layer import CueLayer
 
         _LAYERS[(width, height)] = CueLayer(width, height)
     return _LAYERS[(width, height)]

@@ -8,7 +8,7 @@ GL context (EGL, or OSMesa where EGL is missing; ``MCFLOW_GL_BACKEND`` forces on
 from .composite import over, over_layers, premultiply
 from .context import GLError, GLUnavailable, backend, get_context
 from .discs import DiscRenderer, render_discs
-from .lines import CueLayer, render_lines
+from .layer import CueLayer, render_lines
 from .programs import ShaderError, load_program, program_files
 
 __all__ = [

@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 
 from .composite import over_layers
-from .lines import CueLayer
+from .layer import CueLayer
 
 
 def draw_cues(layer: CueLayer, groups) -> np.ndarray:

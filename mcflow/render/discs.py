@@ -176,7 +176,7 @@ class _DiscBatch:
 
 
 class LayerOwner:
-    """What `DiscRenderer` and `mcflow.render.lines.CueLayer` share: one `Target` and the draw
+    """What `DiscRenderer` and `mcflow.render.layer.CueLayer` share: one `Target` and the draw
     batches that feed it, released together (once), usable as a context manager."""
 
     def __init__(self, width: int, height: int, samples: int, ctx: moderngl.Context | None, owner: str):
@@ -212,7 +212,7 @@ class DiscRenderer(LayerOwner):
 
     GL objects (framebuffer, instance buffer) live as long as the renderer and
     are reused between calls; call `release` or use it as a context manager.
-    To draw discs and ghost lines into one layer use `mcflow.render.lines.CueLayer`
+    To draw discs and ghost lines into one layer use `mcflow.render.layer.CueLayer`
     (the same disc code).
 
     Parameters

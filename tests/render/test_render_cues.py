@@ -14,7 +14,7 @@ import pytest
 from mcflow.cues.frame import frame_cues
 from mcflow.presets import load_style
 from mcflow.render.cues import draw_cues
-from mcflow.render.lines import CueLayer
+from mcflow.render.layer import CueLayer
 from mcflow.style import resolve
 from tests.cues.builders import circle_track, line_section, selection, track_set
 

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from mcflow.render.discs import DiscRenderer
-from mcflow.render.lines import MERGE_DISTANCE, CueLayer, line_segments, render_lines
+from mcflow.render.layer import CueLayer, render_lines
+from mcflow.render.lines import MERGE_DISTANCE, line_segments
 from mcflow.render.programs import program_files
 
 W, H = 64, 48
