@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import signal
 import sys
 import threading
-from pathlib import Path
 
 from . import __version__
-from .commands.common import UserError, graph_path, load, open_store, place, write_owned
+from .commands.common import UserError
 
 USER_ERROR = 2
 
@@ -170,132 +168,16 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGTERM, previous)
 
 
-def _output_set(graph_path: Path, out: str | None) -> list[str]:
-    """``-o OUT`` becomes ``--set WRITER.path=OUT`` for the graph's one writer node; with several
-    writers it must name one (``-o NODE=OUT``)."""
-    if not out:
-        return []
-    from . import load_graph
+def _dispatch(args) -> int:
+    from .commands import COMMANDS
 
-    graph = load_graph(graph_path)
-    sinks = graph.writers()
-    node, sep, path = out.partition("=")
-    if sep and node in graph.nodes:
-        if node not in sinks:
-            raise UserError(f"-o {out}: node '{node}' writes no file; writers: {', '.join(sinks) or 'none'}")
-        return [f"{node}.path={json.dumps(path)}"]
-    if len(sinks) != 1:
-        raise UserError(f"{graph_path}: -o needs NODE=PATH here: the graph has "
-                        f"{len(sinks) or 'no'} writer nodes{': ' + ', '.join(sinks) if sinks else ''}")
-    return [f"{sinks[0]}.path={json.dumps(out)}"]
-
-
-def _dispatch(args) -> int:  # noqa: C901 - a flat command switch
     cmd = args.command
     if cmd == "demo":
         args.graph, args.set, args.report = "demo", [], None
         args.executor, args.jobs, cmd = "serial", 1, "run"
-    if cmd == "run":
-        return _run(args)
-    if cmd == "explain":
-        from .engine.explain import explain
-        from .engine.run import Runner
+    if cmd not in COMMANDS:
+        raise UserError(f"unknown command {cmd}")
+    module, name = COMMANDS[cmd]
+    import importlib
 
-        graph = load(args)
-        verdicts = explain(Runner(graph, open_store(args)))
-        dirty = [v for v in verdicts if v.status != "cached"]
-        print(f"{graph.path.name}: {len(dirty)} of {len(verdicts)} nodes would recompute")
-        for v in verdicts:
-            print(v.line())
-        return 0
-    if cmd == "graph":
-        from .graph_picture import as_text, write_picture
-        from .engine.run import Runner
-
-        graph = load(args)
-        print(as_text(graph))
-        if args.output:
-            store = open_store(args)
-            runner = Runner(graph, store)
-            runner.check_paths([], [place(args.output, "-o")])
-            try:
-                path = write_picture(graph, args.output)
-            except ValueError as e:
-                raise UserError(str(e)) from None
-            store.put_output(path, store.file_hash(path))
-            print(f"wrote {path}")
-        return 0
-    if cmd == "export":
-        from .commands.export import export
-
-        return export(args)
-    if cmd == "clean":
-        store = open_store(args)
-        res = store.clean(older_than_days=args.older_than, max_bytes=args.max_size)
-        print(f"{store.root}: removed {res['removed_records']} entries, {res['removed_bytes'] / 1e6:.1f} MB")
-        return 0
-    if cmd == "cache":
-        st = open_store(args).stats()
-        print(f"{st['root']}: {st['records']} entries, {st['blobs']} blobs, {st['bytes'] / 1e6:.1f} MB")
-        return 0
-    if cmd == "synth":
-        from .commands.synth import synth
-
-        return synth(args)
-    if cmd == "styles":
-        from . import stylesheet
-        from .presets import preset_names
-
-        names = preset_names()
-        width = max(len(n) for n in names)
-        for n in names:
-            print(f"{n:<{width}}  {stylesheet.describe(n)}")
-        if args.thumbnails:
-            for path in stylesheet.thumbnails(args.thumbnails, store=open_store(args), quiet=False):
-                print(f"wrote {path}")
-        return 0
-    if cmd == "ops":
-        from .nodes import all_ops
-        from .op import gives, takes, type_name
-
-        for name, op in sorted(all_ops().items()):
-            kind = " (per frame)" if op.per_frame else " (writes files)" if op.sink else ""
-            print(f"{name}{kind}: {op.summary}")
-            if op.inputs:
-                print("    inputs: " + ", ".join(i.name + (f" ({takes(i).describe()})" if takes(i) else "")
-                                              for i in op.inputs))
-            if gives(op):
-                print(f"    gives: {gives(op).describe()}")
-            for p in op.params.values():
-                d = "required" if p.required else f"default {p.default!r}"
-                print(f"    {p.name}: {type_name(p.annotation)} ({d})")
-            if op.style:
-                print(f"    style sections: {', '.join(op.style)}")
-        return 0
-    raise UserError(f"unknown command {cmd}")
-
-
-def _run(args) -> int:
-    from .engine.executors import make_executor
-    from .engine.run import Runner
-
-    sets = _output_set(graph_path(args.graph), getattr(args, "output", None))
-    graph = load(args, sets)
-    store = open_store(args)
-    also = [place(args.report, "--report")] if args.report else []
-    executor = make_executor(args.executor, args.jobs)
-    try:
-        report = Runner(graph, store, executor, progress=not args.quiet and sys.stderr.isatty()).run(also_writes=also)
-    except BaseException:
-        executor.close(cancel=True)   # Ctrl-C, SIGTERM, an error: stop the workers now
-        raise
-    executor.close()
-    if args.report:
-        write_owned(store, args.report, json.dumps(report.to_json(), indent=2) + "\n")
-    done = report.computed()
-    total = sum(r.seconds for r in report.nodes.values())
-    print(f"{graph.path.name}: {len(done)} of {len(report.nodes)} nodes computed"
-          + (f" ({', '.join(done)})" if done else ", all cached") + f" in {total:.2f} s", file=sys.stderr)
-    return 0
-
-
+    return getattr(importlib.import_module(f"mcflow.commands.{module}"), name)(args)

@@ -1,0 +1,52 @@
+"""``mcflow run GRAPH`` (and ``mcflow demo``): run a graph, reusing everything cached."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from .common import UserError, graph_path, load, open_store, place, write_owned
+
+
+def output_set(graph_file, out: str | None) -> list[str]:
+    """``-o OUT`` becomes ``--set WRITER.path=OUT`` for the graph's one writer node; with several
+    writers it must name one (``-o NODE=OUT``)."""
+    if not out:
+        return []
+    from .. import load_graph
+
+    graph = load_graph(graph_file)
+    sinks = graph.writers()
+    node, sep, path = out.partition("=")
+    if sep and node in graph.nodes:
+        if node not in sinks:
+            raise UserError(f"-o {out}: node '{node}' writes no file; writers: {', '.join(sinks) or 'none'}")
+        return [f"{node}.path={json.dumps(path)}"]
+    if len(sinks) != 1:
+        raise UserError(f"{graph_file}: -o needs NODE=PATH here: the graph has "
+                        f"{len(sinks) or 'no'} writer nodes{': ' + ', '.join(sinks) if sinks else ''}")
+    return [f"{sinks[0]}.path={json.dumps(out)}"]
+
+
+def run(args) -> int:
+    from ..engine.executors import make_executor
+    from ..engine.run import Runner
+
+    sets = output_set(graph_path(args.graph), getattr(args, "output", None))
+    graph = load(args, sets)
+    store = open_store(args)
+    also = [place(args.report, "--report")] if args.report else []
+    executor = make_executor(args.executor, args.jobs)
+    try:
+        report = Runner(graph, store, executor, progress=not args.quiet and sys.stderr.isatty()).run(also_writes=also)
+    except BaseException:
+        executor.close(cancel=True)   # Ctrl-C, SIGTERM, an error: stop the workers now
+        raise
+    executor.close()
+    if args.report:
+        write_owned(store, args.report, json.dumps(report.to_json(), indent=2) + "\n")
+    done = report.computed()
+    total = sum(r.seconds for r in report.nodes.values())
+    print(f"{graph.path.name}: {len(done)} of {len(report.nodes)} nodes computed"
+          + (f" ({', '.join(done)})" if done else ", all cached") + f" in {total:.2f} s", file=sys.stderr)
+    return 0
