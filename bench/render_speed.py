@@ -35,6 +35,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from mcflow.render.context import describe
+from mcflow.cues.options import CueStyle
 from mcflow.render.layer import CueLayer
 
 WIDTH, HEIGHT = 1280, 720
@@ -185,7 +186,7 @@ def demo_load(select, track, style, frames) -> dict:
 
     counts = []
     for t in range(frames):
-        groups = frame_cues(select, track, t, resolve(style, t))
+        groups = frame_cues(select, track, t, CueStyle.from_style(resolve(style, t)))
         counts.append((sum(len(g.discs[0]) for g in groups), sum(len(p) for g in groups for p in g.lines.points),
                        sum(len(g.lines) for g in groups)))
     c = np.array(counts)
@@ -201,10 +202,10 @@ def time_render_op(select, track, style, frames) -> float:
     from mcflow.style import resolve
 
     with CueLayer(WIDTH, HEIGHT) as layer:
-        draw_cues(layer, frame_cues(select, track, frames // 2, resolve(style, frames // 2)))  # warm-up
+        draw_cues(layer, frame_cues(select, track, frames // 2, CueStyle.from_style(resolve(style, frames // 2))))  # warm-up
         t0 = time.perf_counter()
         for t in range(frames):
-            draw_cues(layer, frame_cues(select, track, t, resolve(style, t)))
+            draw_cues(layer, frame_cues(select, track, t, CueStyle.from_style(resolve(style, t))))
         return 1e3 * (time.perf_counter() - t0) / frames
 
 

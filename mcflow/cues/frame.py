@@ -9,6 +9,7 @@ import numpy as np
 from ..vision.lcat import apply
 from ..vision.tracks import FeatureTrack
 from .model import Selection
+from .options import CueStyle
 from .streaks import (
     Polylines,
     echo_lines,
@@ -64,7 +65,7 @@ def _behind(points: np.ndarray, last_two: np.ndarray) -> np.ndarray:
     return (points - centre) @ (v / speed) <= 0.5
 
 
-def frame_cues(select: Selection, tracks, t: int, style: dict, opacity: float = 1.0, *,
+def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: float = 1.0, *,
                depth=None) -> list[FeatureCues]:
     """The cues of frame ``t``, one group per feature with any, furthest feature first.
 
@@ -73,21 +74,21 @@ def frame_cues(select: Selection, tracks, t: int, style: dict, opacity: float = 
     select : the chosen sections (:func:`mcflow.cues.hfilter.select_sections`).
     tracks : :class:`mcflow.vision.tracks.TrackSet` (LCATs, camera).
     t : frame index.
-    style : ``{"streak", "ghost", "echo"}`` sections resolved at ``t``.
+    style : the streak, ghost and echo sections resolved at ``t`` (:meth:`CueStyle.from_style`).
     opacity : multiplies every cue's opacity (0..1).
     depth : :class:`mcflow.depth.model.DepthOrder` (the ``depth`` node) or a ``{feature: code}``
         mapping, 0 = nearest; None: every feature at depth 0.
     """
     t_img = min(int(t), tracks.frames - 1)
     to_image = np.linalg.inv(np.asarray(tracks.homographies[t_img], np.float64))
-    st, gh, ec = style["streak"], style["ghost"], style["echo"]
+    st, gh, ec = style.streak, style.ghost, style.echo
     discs: dict[str, list] = {}
     start: dict[str, float] = {}
     # each feature's centroid at t - 1 and t (compensated): the motion its cues must trail
     moved = {name: np.stack([ft.centroid_at(min(max(t - 1, 0), len(ft) - 1)), ft.centroid_at(min(t, len(ft) - 1))])
              for name, ft in tracks.features.items()}
     for i, sec in zip(select.index, select.sections):
-        win = streak_window(sec, t, st["duration"])
+        win = streak_window(sec, t, st.duration)
         if win is None or sec.feature not in tracks.features:
             continue
         pair = moved[sec.feature]
@@ -104,13 +105,13 @@ def frame_cues(select: Selection, tracks, t: int, style: dict, opacity: float = 
     for name, ft in tracks.features.items():
         lines = Polylines()
         last = len(ft) - 1
-        if ec["enabled"]:
-            step = max(int(ec["interval"]), 1)
-            ks = [k for k in range(1, int(ec["count"]) + 1) if t - k * step >= 0]
-            echo_lines(((k, ft.contour(min(t - k * step, last))) for k in ks), t, style, to_image, lines)
-        if gh["enabled"] and name in start:
-            taus = [tau for tau in ghost_times(t, start[name], gh["interval"]) if tau <= last]
-            ghost_lines(((tau, edge_at(ft, tau)) for tau in taus), t, style, to_image, lines)
+        if ec.enabled:
+            step = max(ec.interval, 1)
+            ks = [k for k in range(1, ec.count + 1) if t - k * step >= 0]
+            echo_lines(((k, ft.contour(min(t - k * step, last))) for k in ks), t, ec, to_image, lines)
+        if gh.enabled and name in start:
+            taus = [tau for tau in ghost_times(t, start[name], gh.interval) if tau <= last]
+            ghost_lines(((tau, edge_at(ft, tau)) for tau in taus), t, gh, st.duration, to_image, lines)
         parts = discs.get(name, [])
         d = (np.concatenate([p[0] for p in parts]) if parts else np.zeros((0, 2), np.float32),
              np.concatenate([p[1] for p in parts]) if parts else np.zeros(0, np.float32),

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..vision.lcat import apply
 from .model import SmoothSection
+from .options import EchoStyle, GhostStyle, StreakStyle
 
 _GHOST_SPACING = 3.0   # px between ghosting-line vertices along the trailing edge
 
@@ -39,15 +40,15 @@ def moving_along(section: SmoothSection, t: int, velocity: np.ndarray) -> bool:
     return float(np.dot(head[1] - head[0], velocity)) >= 0.0
 
 
-def streak_discs(section: SmoothSection, t: int, style: dict, to_image: np.ndarray, *,
+def streak_discs(section: SmoothSection, t: int, style: StreakStyle, to_image: np.ndarray, *,
                  seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The discs of one section's streak (and its secondary streaks) at frame ``t``.
 
     The disc is swept backward in time from ``G(g(t))`` to ``G(g(max(g'(0), t - Delta)))``
-    every ``spacing`` px; a disc laid down ``a`` frames ago (``a = t - g'(s)``) has diameter
-    ``width (1 - size_decay a / Delta)`` and opacity ``opacity (1 - alpha_decay a / Delta)``.
-    ``secondary`` fainter, thinner copies are offset by up to ``jitter`` px across the section
-    and up to ``jitter / 2`` frames in time, with a slow wobble (deterministic from ``seed``):
+    every ``spacing_px``; a disc laid down ``a`` frames ago (``a = t - g'(s)``) has diameter
+    ``width_px (1 - size_decay a / Delta)`` and opacity ``opacity (1 - alpha_decay a / Delta)``.
+    ``secondary`` fainter, thinner copies are offset by up to ``jitter_px`` across the section
+    and up to ``jitter_px / 2`` frames in time, with a slow wobble (deterministic from ``seed``):
     the sketchy or turbulent look.
 
     Parameters
@@ -63,30 +64,33 @@ def streak_discs(section: SmoothSection, t: int, style: dict, to_image: np.ndarr
     centers (K, 2) float32 frame-t px, radii (K,) float32 px, colors (K, 4) float32 straight RGBA;
     tail first, so the head is drawn on top.
     """
-    duration = max(float(style["duration"]), 1.0)
-    parts = [_sweep(section, t, duration, style, to_image, 0.0, 0.0, 1.0, 0.0, 0.0)]
-    n_sec = int(style.get("secondary", 0))
-    if n_sec > 0:
+    duration = max(style.duration, 1.0)
+    parts = [_sweep(section, t, duration, style, to_image)]
+    if style.secondary > 0:
         rng = np.random.default_rng([int(seed) & 0x7FFFFFFF, 17])  # the same offsets every frame
-        jitter = float(style.get("jitter", 0.0))
-        for _ in range(n_sec):
+        jitter = style.jitter_px
+        for _ in range(style.secondary):
             off, dt = rng.uniform(-1.0, 1.0, 2)
             freq, phase = rng.uniform(0.5, 2.0), rng.uniform(0.0, 2 * np.pi)
             parts.insert(0, _sweep(section, t + 0.5 * jitter * dt, duration, style, to_image,
-                                   jitter * off, 0.5 * jitter, 0.6, freq, phase))
+                                   offset=jitter * off, wobble=0.5 * jitter, weight=0.6, freq=freq, phase=phase))
     return tuple(np.concatenate([p[k] for p in parts]) for k in range(3))
 
 
-def _sweep(section, t, duration, style, to_image, offset, wobble, weight, freq, phase):
+def _sweep(section, t, duration: float, style: StreakStyle, to_image, *, offset: float = 0.0,
+           wobble: float = 0.0, weight: float = 1.0, freq: float = 0.0, phase: float = 0.0):
+    """One sweep of the streak's disc: the main streak, or a secondary copy ``offset`` px across
+    the section with a ``wobble`` px sine of ``freq`` cycles per section and ``weight`` times the
+    diameter and opacity."""
     empty = (np.zeros((0, 2), np.float32), np.zeros(0, np.float32), np.zeros((0, 4), np.float32))
     win = streak_window(section, t, duration)
-    if win is None or style["opacity"] <= 0 or style["width"] <= 0:
+    if win is None or style.opacity <= 0 or style.width_px <= 0:
         return empty
     s_lo, s_hi = (float(v) for v in section.g(np.array(win)))
     span = (s_hi - s_lo) * section.length
     if span <= 1e-6:
         return empty
-    n = max(2, int(np.ceil(span / max(float(style["spacing"]), 0.25))) + 1)
+    n = max(2, int(np.ceil(span / max(style.spacing_px, 0.25))) + 1)
     s = np.linspace(s_lo, s_hi, n)            # tail -> head
     pts = section.G(s)
     if offset or wobble:
@@ -96,9 +100,9 @@ def _sweep(section, t, duration, style, to_image, offset, wobble, weight, freq, 
         across = offset + wobble * np.sin(2 * np.pi * freq * s + phase)
         pts = pts + np.stack([-tang[:, 1], tang[:, 0]], 1) * across[:, None]
     age = np.clip((t - section.g_inv(s)) / duration, 0.0, 1.0)
-    radii = 0.5 * weight * float(style["width"]) * (1.0 - float(style["size_decay"]) * age)
-    alpha = weight * float(style["opacity"]) * (1.0 - float(style["alpha_decay"]) * age)
-    rgb = np.broadcast_to(np.asarray(style["color"], np.float32)[:3], (n, 3))
+    radii = 0.5 * weight * style.width_px * (1.0 - style.size_decay * age)   # a radius: half the width
+    alpha = weight * style.opacity * (1.0 - style.alpha_decay * age)
+    rgb = np.broadcast_to(np.asarray(style.color, np.float32), (n, 3))
     return (apply(to_image, pts).astype(np.float32), radii.astype(np.float32),
             np.column_stack([rgb, alpha]).astype(np.float32))
 
@@ -149,7 +153,8 @@ def edge_runs(mask: np.ndarray) -> list[np.ndarray]:
     return [order[a:b] for a, b in zip(edges[::2], edges[1::2])]
 
 
-def ghost_lines(edges, t: int, style: dict, to_image: np.ndarray, out: Polylines) -> None:
+def ghost_lines(edges, t: int, style: GhostStyle, duration: float, to_image: np.ndarray,
+                out: Polylines) -> None:
     """Ghosting lines: the trailing edge at earlier frames along the streak.
 
     Parameters
@@ -158,19 +163,19 @@ def ghost_lines(edges, t: int, style: dict, to_image: np.ndarray, out: Polylines
         The feature's boundary (:func:`mcflow.cues.trails.feature_edge`) at each frame ``tau < t``
         to ghost, compensated coordinates.
     t : the frame drawn.
-    style : ``{"ghost": ..., "streak": ...}`` resolved at ``t``; a line ``a = t - tau`` frames old
-        has opacity ``ghost.opacity (1 - ghost.decay a / streak.duration)`` times, per vertex, the
-        edge point's speed relative to the fastest point of that edge, eased from 0 at
-        ``speed_threshold`` to 1 at the fastest, so only fast-moving parts are ghosted.
+    style : the ``ghost`` section resolved at ``t``; a line ``a = t - tau`` frames old has opacity
+        ``opacity (1 - decay a / duration)`` times, per vertex, the edge point's speed relative to
+        the fastest point of that edge, eased from 0 at ``speed_threshold`` to 1 at the fastest,
+        so only fast-moving parts are ghosted.
+    duration : the streak's duration, frames.
     to_image : (3, 3) compensated -> frame-t pixels.
     out : the polylines to add to.
     """
-    g = style["ghost"]
-    duration = max(float(style["streak"]["duration"]), 1.0)
-    thr = float(g["speed_threshold"])
-    rgb = np.asarray(g.get("color", (1.0, 1.0, 1.0)), np.float32)[:3]
+    duration = max(float(duration), 1.0)
+    thr = style.speed_threshold
+    rgb = np.asarray(style.color, np.float32)
     for tau, edge in edges:
-        base = float(g["opacity"]) * (1.0 - float(g["decay"]) * min((t - tau) / duration, 1.0))
+        base = style.opacity * (1.0 - style.decay * min((t - tau) / duration, 1.0))
         speed = np.linalg.norm(edge.motion, axis=1)
         top = float(speed.max()) if len(speed) else 0.0
         if base <= 0 or top <= 1e-9:
@@ -182,25 +187,24 @@ def ghost_lines(edges, t: int, style: dict, to_image: np.ndarray, out: Polylines
         for run in edge_runs(mask):
             closed = len(run) == len(mask)
             cols = np.column_stack([np.broadcast_to(rgb, (len(run), 3)), alpha[run]])
-            out.add(pts[run], cols, float(g["thickness"]), closed)
+            out.add(pts[run], cols, style.thickness_px, closed)
 
 
-def echo_lines(contours, t: int, style: dict, to_image: np.ndarray, out: Polylines) -> None:
+def echo_lines(contours, t: int, style: EchoStyle, to_image: np.ndarray, out: Polylines) -> None:
     """Futurist echoes: the whole feature's outline ghosted at earlier frames (Fig. 4 E, G).
 
     ``contours`` yields ``(k, contour)`` for k = 1..count, the feature's compensated contour
     ``k * echo.interval`` frames ago; echo k has opacity ``opacity (1 - decay (k - 1) / (count - 1))``.
     """
-    e = style["echo"]
-    count = max(int(e["count"]), 1)
-    rgb = np.asarray(e.get("color", (1.0, 1.0, 1.0)), np.float32)[:3]
+    count = max(style.count, 1)
+    rgb = np.asarray(style.color, np.float32)
     for k, contour in contours:
-        alpha = float(e["opacity"]) * (1.0 - float(e["decay"]) * (k - 1) / max(count - 1, 1))
+        alpha = style.opacity * (1.0 - style.decay * (k - 1) / max(count - 1, 1))
         if alpha <= 0 or len(contour) < 2:
             continue
         pts = apply(to_image, np.asarray(contour, np.float64))
         cols = np.column_stack([np.broadcast_to(rgb, (len(pts), 3)), np.full(len(pts), alpha)])
-        out.add(pts, cols, float(e.get("thickness", 2.0)), closed=True)
+        out.add(pts, cols, style.thickness_px, closed=True)
 
 
 def ghost_times(t: int, start: float, interval: float) -> list[float]:

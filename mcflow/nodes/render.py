@@ -38,7 +38,8 @@ def render(t, frames: Frame, select: Selection, track: Tracks, depth: DepthCodes
            style: Style) -> Any:
     """Streak lines, ghosting lines and echoes of frame t as a premultiplied RGBA layer; `opacity` scales all."""
     from ..cues.frame import frame_cues
+    from ..cues.options import CueStyle
     from ..render.cues import draw_cues
 
     h, w = frames.shape[:2]
-    return draw_cues(_layer(w, h), frame_cues(select, track, t, style, opacity, depth=depth))
+    return draw_cues(_layer(w, h), frame_cues(select, track, t, CueStyle.from_style(style), opacity, depth=depth))

@@ -10,6 +10,5 @@ from .kinds import Sections, Selection
 def select(sections: Sections, *, style: Style) -> Selection:
     """Greedy choice maximising alpha v + beta L - gamma D - delta omega + zeta rho (style section `select`)."""
     from ..cues.hfilter import select_sections
-    w = style["select"]
-    return select_sections(sections, **{k: w[k] for k in ("alpha", "beta", "gamma", "delta", "zeta", "w",
-                                                          "lower_bound")})
+    from ..cues.options import SelectStyle
+    return select_sections(sections, **SelectStyle.from_section(style["select"]).weights())

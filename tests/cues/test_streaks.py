@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from mcflow.depth.model import DepthOrder
 from mcflow.cues.frame import frame_cues
+from mcflow.cues.options import CueStyle, StreakStyle
 from mcflow.cues.streaks import (
     Polylines,
     edge_runs,
@@ -40,7 +41,7 @@ def test_window_follows_the_section_and_clamps():
 
 def test_streak_runs_from_now_back_delta_frames_with_decays():
     sec = line_section((0, 50), (200, 50), 0, 20)      # 10 px per frame
-    c, r, a = streak_discs(sec, 15, STREAK, I3)
+    c, r, a = streak_discs(sec, 15, StreakStyle.from_section(STREAK), I3)
     # tail first: from G(g(5)) = x 50 to G(g(15)) = x 150, every spacing px
     assert c[0] == pytest.approx([50, 50], abs=1e-4) and c[-1] == pytest.approx([150, 50], abs=1e-4)
     assert np.diff(c[:, 0]).max() <= 1.0 + 1e-6
@@ -52,7 +53,7 @@ def test_streak_runs_from_now_back_delta_frames_with_decays():
 
 def test_streak_never_starts_before_the_section():
     sec = line_section((0, 0), (60, 0), 10, 16)
-    c, _, _ = streak_discs(sec, 13, STREAK, I3)
+    c, _, _ = streak_discs(sec, 13, StreakStyle.from_section(STREAK), I3)
     assert c[:, 0].min() == pytest.approx(0.0, abs=1e-4)   # max(g'(0), t - Delta) = 10
     assert c[:, 0].max() == pytest.approx(30.0, abs=1e-4)
 
@@ -60,22 +61,22 @@ def test_streak_never_starts_before_the_section():
 def test_streak_is_mapped_into_the_frame():
     sec = line_section((0, 0), (100, 0), 0, 10)
     to_img = np.array([[1, 0, 5], [0, 1, -7], [0, 0, 1]], float)
-    c0, _, _ = streak_discs(sec, 8, STREAK, I3)
-    c1, _, _ = streak_discs(sec, 8, STREAK, to_img)
+    c0, _, _ = streak_discs(sec, 8, StreakStyle.from_section(STREAK), I3)
+    c1, _, _ = streak_discs(sec, 8, StreakStyle.from_section(STREAK), to_img)
     np.testing.assert_allclose(c1 - c0, np.tile([5, -7], (len(c0), 1)), atol=1e-4)
 
 
 def test_hidden_when_transparent_or_thin():
     sec = line_section((0, 0), (100, 0), 0, 10)
-    assert len(streak_discs(sec, 5, {**STREAK, "opacity": 0.0}, I3)[0]) == 0
-    assert len(streak_discs(sec, 5, {**STREAK, "width": 0.0}, I3)[0]) == 0
+    assert len(streak_discs(sec, 5, StreakStyle.from_section({**STREAK, "opacity": 0.0}), I3)[0]) == 0
+    assert len(streak_discs(sec, 5, StreakStyle.from_section({**STREAK, "width": 0.0}), I3)[0]) == 0
 
 
 def test_secondary_streaks_are_offset_fainter_and_steady():
     sec = line_section((0, 50), (200, 50), 0, 20)
-    style = {**STREAK, "secondary": 2, "jitter": 3.0}
+    style = StreakStyle.from_section({**STREAK, "secondary": 2, "jitter": 3.0})
     c, r, a = streak_discs(sec, 15, style, I3, seed=4)
-    main, _, _ = streak_discs(sec, 15, STREAK, I3)
+    main, _, _ = streak_discs(sec, 15, StreakStyle.from_section(STREAK), I3)
     extra = len(c) - len(main)
     assert extra > 0
     off = np.abs(c[:extra, 1] - 50)
@@ -113,7 +114,7 @@ def test_frame_cues_trail_the_ball_and_ghost_its_back():
     ft, path = _moving_ball()
     tracks = track_set(ft)
     sec = line_section(path[2] - (10, 0), path[25] - (10, 0), 2, 25)   # the trailing point's path
-    style = {"streak": STREAK, "ghost": GHOST, "echo": ECHO}
+    style = CueStyle.from_style({"streak": STREAK, "ghost": GHOST, "echo": ECHO})
     (fc,) = frame_cues(selection(sec), tracks, 20, style)
     centers = fc.discs[0]
     assert centers[:, 0].max() <= path[20, 0] - 10 + 1e-3       # never ahead of the trailing edge
@@ -131,7 +132,7 @@ def test_frame_cues_trail_the_ball_and_ghost_its_back():
 
 def test_echoes_outline_the_whole_feature_with_decay():
     ft, path = _moving_ball()
-    style = {"streak": STREAK, "ghost": {**GHOST, "enabled": False}, "echo": {**ECHO, "enabled": True}}
+    style = CueStyle.from_style({"streak": STREAK, "ghost": {**GHOST, "enabled": False}, "echo": {**ECHO, "enabled": True}})
     (fc,) = frame_cues(selection(frames=30), track_set(ft), 20, style)
     pts, cols, _, offsets, closed = fc.lines.packed()
     assert len(offsets) - 1 == 3 and closed.all()
@@ -146,7 +147,7 @@ def test_cues_hide_behind_nearer_features_only():
     wall = circle_track(np.tile([[100.0, 60.0]], (30, 1)), 15.0, name="wall")
     tracks = track_set(ball, wall)
     sec = line_section(path[2] - (10, 0), path[25] - (10, 0), 2, 25)
-    style = {"streak": STREAK, "ghost": GHOST, "echo": ECHO}
+    style = CueStyle.from_style({"streak": STREAK, "ghost": GHOST, "echo": ECHO})
     (fc,) = frame_cues(selection(sec), tracks, 20, style, depth=DepthOrder({"ball": 1, "wall": 0}))
     assert fc.feature == "ball" and len(fc.holes) == 2           # itself and the nearer wall
     (fc,) = frame_cues(selection(sec), tracks, 20, style, depth={"ball": 0, "wall": 1})

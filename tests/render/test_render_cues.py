@@ -13,6 +13,7 @@ import pytest
 
 from mcflow.cues.frame import frame_cues
 from mcflow.presets import load_style
+from mcflow.cues.options import CueStyle
 from mcflow.render.cues import draw_cues
 from mcflow.render.layer import CueLayer
 from mcflow.style import resolve
@@ -22,7 +23,7 @@ GOLDEN = Path(__file__).with_name("golden")
 STREAK = {"width": 8.0, "duration": 32, "color": [1.0, 1.0, 1.0], "opacity": 0.8, "size_decay": 0.0,
           "alpha_decay": 0.5, "spacing": 0.5, "secondary": 0, "jitter": 0.0}
 OFF = {"enabled": False, "interval": 2, "thickness": 2.0, "opacity": 0.5, "decay": 0.5, "speed_threshold": 0.5,
-       "count": 2}
+       "count": 2, "color": [1.0, 1.0, 1.0]}
 
 
 def _expected_streak(width, height, x0, x1, y, radius, alpha_at):
@@ -44,7 +45,7 @@ def test_streak_coverage_and_alpha_decay(ctx):
     sec = line_section((8, 16), (56, 16), 0, 48)
     tracks = track_set(circle_track(np.stack([np.arange(49) + 200.0, np.full(49, 16.0)], 1), 3.0),
                        width=64, height=32)
-    style = {"streak": STREAK, "ghost": OFF, "echo": OFF}
+    style = CueStyle.from_style({"streak": STREAK, "ghost": OFF, "echo": OFF})
     with CueLayer(64, 32, ctx=ctx) as layer:
         img = draw_cues(layer, frame_cues(selection(sec, frames=49), tracks, 40, style))
     a = img[..., 3].astype(float) / 255
@@ -63,7 +64,7 @@ def test_a_feature_hides_its_own_cues(ctx):
     sec = line_section((8, 16), (56, 16), 0, 48)
     path = np.stack([np.arange(49) + 8.0, np.full(49, 16.0)], 1)
     tracks = track_set(circle_track(path, 6.0), width=64, height=32)
-    style = {"streak": STREAK, "ghost": OFF, "echo": OFF}
+    style = CueStyle.from_style({"streak": STREAK, "ghost": OFF, "echo": OFF})
     with CueLayer(64, 32, ctx=ctx) as layer:
         img = draw_cues(layer, frame_cues(selection(sec, frames=49), tracks, 40, style))
     yy, xx = np.mgrid[:32, :64]
@@ -95,7 +96,7 @@ def _scene():
 @pytest.mark.parametrize("preset", ["ghosts", "echoes", "sketchy"])
 def test_golden_frames_of_presets(ctx, preset, tmp_path):
     tracks, sel = _scene()
-    style = resolve(load_style(preset), 30)
+    style = CueStyle.from_style(resolve(load_style(preset), 30))
     with CueLayer(200, 120, ctx=ctx) as layer:
         img = draw_cues(layer, frame_cues(sel, tracks, 30, style))
     path = GOLDEN / f"cues_{preset}.png"
