@@ -37,7 +37,8 @@ def chord_velocity(points: np.ndarray, reach: float, *, least: int = 1, most: in
     for h in range(least, most + 1):
         lo, hi = np.maximum(k - h, 0), np.minimum(k + h, n - 1)
         chord = p[hi] - p[lo]
-        take = todo & ((np.hypot(chord[:, 0], chord[:, 1]) >= reach) | (h == most))
+        # at h >= n - 1 every chord spans the whole input: a longer h changes nothing
+        take = todo & ((np.hypot(chord[:, 0], chord[:, 1]) >= reach) | (h == most) | (h >= n - 1))
         vel[take] = chord[take] / (hi - lo)[take, None]
         todo &= ~take
         if not todo.any():
