@@ -108,3 +108,45 @@ def fill_plate(t: int, get_frame: Callable[[int], np.ndarray], homographies: np.
     if todo.any():
         image = cv2.inpaint(image, todo.astype(np.uint8), 3, cv2.INPAINT_TELEA)
     return Plate(image=image, hole=hole, inpainted=todo, frames_used=used)
+
+
+def feature_mask(tracks, t: int, size: tuple[int, int]) -> np.ndarray:
+    """(H, W) bool: where frame ``t`` shows any tracked feature (its contour in ``t``'s pixels)."""
+    from .polygons import polygon_mask
+
+    out = np.zeros((size[1], size[0]), bool)
+    hom = np.asarray(tracks.homographies[t], np.float64)
+    for ft in tracks.features.values():
+        out |= np.asarray(polygon_mask(ft.contour(t, hom), size), bool)
+    return out
+
+
+@dataclass(frozen=True)
+class Patch:
+    """What the plate of one frame changes: the hole's box ``(x0, y0)`` + ``mask.shape`` and its pixels."""
+
+    x0: int
+    y0: int
+    mask: np.ndarray     # (h, w) bool, the hole inside the box
+    pixels: np.ndarray   # (h, w, 3) uint8, the plate there
+    inpainted: int       # hole pixels no other frame showed
+
+
+def patch_of(plate: Plate) -> Patch:
+    """The plate as a patch over its frame: only the hole's box is kept."""
+    ys, xs = np.nonzero(plate.hole)
+    if len(xs) == 0:
+        return Patch(0, 0, np.zeros((0, 0), bool), np.zeros((0, 0, 3), np.uint8), 0)
+    x0, x1, y0, y1 = int(xs.min()), int(xs.max()) + 1, int(ys.min()), int(ys.max()) + 1
+    return Patch(x0, y0, plate.hole[y0:y1, x0:x1].copy(), plate.image[y0:y1, x0:x1].copy(),
+                 int(plate.inpainted.sum()))
+
+
+def apply_patch(frame: np.ndarray, patch: Patch) -> np.ndarray:
+    """``frame`` (not modified) with ``patch`` pasted in."""
+    out = np.array(frame, copy=True)
+    h, w = patch.mask.shape
+    if h and w:
+        region = out[patch.y0:patch.y0 + h, patch.x0:patch.x0 + w]
+        region[patch.mask] = patch.pixels[patch.mask]
+    return out
