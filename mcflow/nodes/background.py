@@ -39,7 +39,7 @@ class PlateClip(Frames):
 
 
 @node()
-def background(frames: Frames, track: Tracks, *, margin: Annotated[int, Range(0, 64)] = 2,
+def background(frames: Frames, track: Tracks, *, margin: Annotated[int, Range(0, 64)] = 6,
                reach: Annotated[int, Range(1, 100_000)] = 60, progress: Progress) -> Frames:
     """Each frame with its tracked features removed, filled from frames t+-1, t+-2, ... (within `reach`)
     warped by the camera; `margin` px grown round each feature; what no frame shows is inpainted."""
