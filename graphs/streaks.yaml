@@ -18,7 +18,9 @@ nodes:
   trails:    {op: trails, inputs: {track: track}}
   sections:  {op: sections, inputs: {trails: trails}}
   select:    {op: select, inputs: {sections: sections}}
-  render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth}}
+  background: {op: background, inputs: {frames: source, track: track}}
+  occlusion: {op: occlusion, inputs: {frames: source, track: track, background: background}}
+  render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth, occlusion: occlusion}}
   composite: {op: composite, inputs: {frames: source, layer: render}}
   write:     {op: write_video, inputs: {frames: composite}, params: {path: streaks.mp4}}
   diagram:   {op: cue_diagram, inputs: {frames: source, trails: trails, sections: sections, select: select, track: track},

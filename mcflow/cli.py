@@ -107,6 +107,8 @@ def _parser() -> argparse.ArgumentParser:
     y.add_argument("--lighting", type=float, default=0.0, help="lighting ramp amplitude (0.3 = 30 %%)")
     y.add_argument("--noise", type=float, default=0.0, help="sensor noise sigma, 8-bit levels")
     y.add_argument("--seed", type=_seed, default=0)
+    y.add_argument("--post", action="store_true",
+                   help="add a static post in front of the moving features (its place is in the truth JSON)")
     st = command("styles", help="list the style presets (and render a thumbnail of each)",
                  description="List the style presets in styles/ with what each does. --thumbnails DIR renders "
                              "each augmentation preset on the demo scene into DIR/NAME.png.")

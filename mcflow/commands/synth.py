@@ -30,7 +30,7 @@ def synth(args) -> int:
     check_outputs(outs, [], cache=store.root, wrote=store.wrote)
     try:
         scene = make_scene(args.scene, width=w, height=h, frames=args.frames, seed=args.seed, camera=args.camera,
-                           lighting=args.lighting, noise=args.noise)
+                           lighting=args.lighting, noise=args.noise, post=args.post)
     except ValueError as e:
         raise UserError(str(e)) from None
     fps = Fraction(scene.fps).limit_denominator(1001)

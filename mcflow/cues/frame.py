@@ -7,6 +7,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..vision.lcat import apply
+from ..vision.occlusion_buffer import OcclusionSet
 from ..vision.tracks import FeatureTrack
 from .model import Selection
 from .options import CueStyle
@@ -28,7 +29,9 @@ class FeatureCues:
 
     ``discs`` is ``(centers (K, 2), radii (K,), colors (K, 4))``, ``lines`` the ghosting lines and
     echoes (drawn first, under the streaks); ``holes`` are the image contours at t of the features
-    that stand in front of these cues (the feature itself and every feature at least as near).
+    that stand in front of these cues (the feature itself and every feature at least as near);
+    ``hidden`` is where the static world was seen in front of the feature's path (the occlusion
+    buffer at t, (H, W) bool), or None.
     """
 
     feature: str
@@ -36,6 +39,7 @@ class FeatureCues:
     discs: tuple[np.ndarray, np.ndarray, np.ndarray]
     lines: Polylines = field(default_factory=Polylines)
     holes: list[np.ndarray] = field(default_factory=list)
+    hidden: np.ndarray | None = None
 
     @property
     def empty(self) -> bool:
@@ -66,7 +70,7 @@ def _behind(points: np.ndarray, last_two: np.ndarray) -> np.ndarray:
 
 
 def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: float = 1.0, *,
-               depth=None) -> list[FeatureCues]:
+               depth=None, occlusion: OcclusionSet | None = None) -> list[FeatureCues]:
     """The cues of frame ``t``, one group per feature with any, furthest feature first.
 
     Parameters
@@ -78,6 +82,8 @@ def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: floa
     opacity : multiplies every cue's opacity (0..1).
     depth : :class:`mcflow.depth.model.DepthOrder` (the ``depth`` node) or a ``{feature: code}``
         mapping, 0 = nearest; None: every feature at depth 0.
+    occlusion : :class:`mcflow.vision.occlusion_buffer.OcclusionSet` (the ``occlusion`` node), or None:
+        each feature's cues are hidden where its occlusion buffer holds an occluder at ``t``.
     """
     t_img = min(int(t), tracks.frames - 1)
     to_image = np.linalg.inv(np.asarray(tracks.homographies[t_img], np.float64))
@@ -126,6 +132,8 @@ def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: floa
         mine = depth.get(name, 0)
         fc.holes = [other.contour(min(t, len(other) - 1), tracks.homographies[t_img])
                     for oname, other in tracks.features.items() if depth.get(oname, 0) <= mine]
+        if occlusion is not None:
+            fc.hidden = occlusion.hidden(name, t_img)
         out.append(fc)
     out.sort(key=lambda fc: (-fc.depth, fc.feature))
     return out

@@ -54,3 +54,10 @@ class Truth(Kind):
     """A synthetic scene's ground truth (``synthetic_truth``)."""
 
     label = "ground truth"
+
+
+class Occlusion(Kind):
+    """What stands in front of each feature, and the occlusion buffer (``occlusion``:
+    :class:`mcflow.vision.occlusion_buffer.OcclusionSet`)."""
+
+    label = "occlusion buffer"

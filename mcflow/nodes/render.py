@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 from ..op import Frame, Style, node
-from .kinds import DepthCodes, Selection, Tracks
+from .kinds import DepthCodes, Occlusion, Selection, Tracks
 from ..op import Range
 
 _LAYERS: dict = {}
@@ -34,12 +34,15 @@ def _shader_files() -> list:
 
 
 @node(per_frame=True, style={"streak": {}, "ghost": {}, "echo": {}}, gl=True, files=_shader_files)
-def render(t, frames: Frame, select: Selection, track: Tracks, depth: DepthCodes, *, opacity: Annotated[float, Range(0, 1)] = 1.0,
+def render(t, frames: Frame, select: Selection, track: Tracks, depth: DepthCodes, occlusion: Occlusion = None, *,
+           opacity: Annotated[float, Range(0, 1)] = 1.0,
            style: Style) -> Any:
-    """Streak lines, ghosting lines and echoes of frame t as a premultiplied RGBA layer; `opacity` scales all."""
+    """Streak lines, ghosting lines and echoes of frame t as a premultiplied RGBA layer; `opacity` scales all;
+    with an `occlusion` input each feature's cues pass behind what its occlusion buffer holds."""
     from ..cues.frame import frame_cues
     from ..cues.options import CueStyle
     from ..render.cues import draw_cues
 
     h, w = frames.shape[:2]
-    return draw_cues(_layer(w, h), frame_cues(select, track, t, CueStyle.from_style(style), opacity, depth=depth))
+    return draw_cues(_layer(w, h), frame_cues(select, track, t, CueStyle.from_style(style), opacity, depth=depth,
+                                                occlusion=occlusion))

@@ -30,7 +30,7 @@ class SynthClip(Frames):
     code: str = ""  # the op's code identity (mcflow.synth included): new scene code -> new frame hashes
 
     def scene(self):
-        return _scene(tuple(sorted(self.params.items())))
+        return _scene(tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in self.params.items())))
 
     def __len__(self) -> int:
         return int(self.info["frames"])
@@ -48,12 +48,17 @@ def synthetic(*, scene: Literal["bounce", "pendulum", "crossing"] = "bounce",
               frames: Annotated[int, Range(1, 100_000)] = 90, fps: Annotated[float, Range(0.1, 1000)] = 30.0,
               seed: Annotated[int, Range(0, 2**31 - 1)] = 0, camera: Literal["static", "pan", "panzoom"] = "static",
               lighting: Annotated[float, Range(-0.99, 0.99)] = 0.0,
-              noise: Annotated[float, Range(0, 100)] = 0.0, code: Code) -> SynthFrames:
-    """A synthetic scene (bounce, pendulum, crossing) with ground truth."""
+              noise: Annotated[float, Range(0, 100)] = 0.0, post: bool = False, code: Code) -> SynthFrames:
+    """A synthetic scene (bounce, pendulum, crossing) with ground truth; `post` adds a static post in front."""
     if width < 16 or height < 16 or frames < 1:
         raise ValueError(f"scene size {width}x{height}, {frames} frames is too small (need >= 16x16, >= 1 frame)")
     params = {"kind": scene, "width": width, "height": height, "frames": frames, "fps": fps, "seed": seed,
               "camera": camera, "lighting": lighting, "noise": noise}
+    if post:
+        from ..synth.post import post_geometry
+
+        # the post's seeded place, recorded so the scene is rebuilt from its params alone
+        params["post"] = tuple(post_geometry(True, width, height, seed))
     rate = Fraction(fps).limit_denominator(1001)
     info = {"width": width, "height": height, "frames": frames, "fps": f"{rate.numerator}/{rate.denominator}",
             "time_base": f"{rate.denominator}/{rate.numerator}", "audio": None}

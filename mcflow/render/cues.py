@@ -17,14 +17,16 @@ def draw_cues(layer: CueLayer, groups) -> np.ndarray:
     ----------
     layer : the GL layer to draw with (its size is the frame's).
     groups : iterable of objects with ``lines`` (``.packed()`` -> the arguments of
-        :meth:`CueLayer.lines`), ``discs`` (centres, radii, colours) and ``holes`` (list of (N, 2)
-        frame pixel contours), furthest first (:func:`mcflow.cues.frame.frame_cues`).
+        :meth:`CueLayer.lines`), ``discs`` (centres, radii, colours), ``holes`` (list of (N, 2)
+        frame pixel contours) and ``hidden`` ((H, W) bool or None: the occlusion buffer), furthest
+        first (:func:`mcflow.cues.frame.frame_cues`).
 
     Returns
     -------
     (H, W, 4) uint8 premultiplied RGBA. Ghost lines are composited "over"; streak discs are a
     swept brush (per-channel maximum), so a streak's opacity is its discs' own, however densely
-    they overlap; a group's pixels inside its holes are cleared before it is stacked.
+    they overlap; a group's pixels inside its holes and where it is hidden are cleared before it
+    is stacked.
     """
     h, w = layer.height, layer.width
     out = None
@@ -44,6 +46,8 @@ def draw_cues(layer: CueLayer, groups) -> np.ndarray:
             box = np.s_[y0:y0 + bh + 3, x0:x0 + bw + 3]
             img[box][hidden[box].astype(bool)] = 0
             hidden[box] = 0
+        if getattr(g, "hidden", None) is not None:
+            img[g.hidden] = 0
         # the first group needs no compositing: over a transparent layer it is itself
         out = img.copy() if out is None else over_layers(out, img)
     return out if out is not None else np.zeros((h, w, 4), np.uint8)

@@ -16,6 +16,7 @@ from statistics import NormalDist
 import cv2
 import numpy as np
 
+from . import post as _post
 from .motion import KIND_MODELS, camera_path, clip_phase
 from .textures import TEX_SCALE, bounding_radius, feature_texture, hsv_rgb, render_world, shape_sdf
 from .truth import Truth
@@ -48,7 +49,7 @@ def _plain(value):
 
 def make_scene(kind: str, *, width: int = 640, height: int = 360, frames: int = 90, fps: float = 30.0,
                seed: int = 0, camera: str = "static", lighting: float = 0.0, noise: float = 0.0,
-               **options) -> Scene:
+               post=False, **options) -> Scene:
     """Build a synthetic clip with exact ground truth.
 
     Parameters
@@ -64,6 +65,9 @@ def make_scene(kind: str, *, width: int = 640, height: int = 360, frames: int = 
     lighting : amplitude of a smooth global luminance ramp: frame gain goes from 1 to
         ``1 - lighting`` (negative values brighten, and may clip). Must lie in (-1, 1).
     noise : sigma of additive Gaussian sensor noise in 8-bit levels, seeded from (seed, t).
+    post : True for a static occluder: a vertical concrete post of the world, in front of every
+        feature, that their paths pass behind (its exact mask: :meth:`Scene.occluder_mask`); or
+        ``[x, half_width]`` in reference pixels (what ``params`` records).
     **options : kind-specific overrides of the seeded defaults (e.g. ``restitution=0.6`` for
         ``"bounce"``); the resolved values are recorded in ``Scene.params``.
 
@@ -98,6 +102,8 @@ def make_scene(kind: str, *, width: int = 640, height: int = 360, frames: int = 
               "fps": float(fps), "seed": int(seed), "camera": camera, "lighting": float(lighting),
               "noise": float(noise)}
     params.update({k: _plain(v) for k, v in opts.items()})
+    if post is not False and post is not None:
+        params["post"] = _post.post_geometry(post, int(width), int(height), int(seed))
     return Scene(params)
 
 
@@ -255,18 +261,33 @@ class Scene:
             roi = img[y0:y1, x0:x1].astype(np.float32)
             roi += alpha.astype(np.float32)[..., None] * (colour - roi)
             img[y0:y1, x0:x1] = np.clip(np.rint(roi), 0, 255).astype(np.uint8)
+        _post.draw(img, self.params.get("post"), self._cam[t], self._zoom[t], self.seed)
         return self._finish(img, t)
 
     def plate(self, t: int) -> np.ndarray:
-        """Frame ``t`` without the features (same lighting and noise): the clean background plate."""
+        """Frame ``t`` without the features (same lighting and noise): the clean background plate.
+
+        The post (``post=True``) is part of the static world, so the plate shows it."""
         t = self._check_t(t)
-        return self._finish(self._plate_raw(t), t)
+        img = self._plate_raw(t)
+        _post.draw(img, self.params.get("post"), self._cam[t], self._zoom[t], self.seed)
+        return self._finish(img, t)
+
+    def _post_cover(self, t: int, xs=None, ys=None) -> np.ndarray:
+        xs = np.arange(self.width, dtype=np.float64) if xs is None else xs
+        ys = np.arange(self.height, dtype=np.float64) if ys is None else ys
+        return _post.coverage(self.params.get("post"), self._cam[t], self._zoom[t], xs, ys)
+
+    def occluder_mask(self, t: int) -> np.ndarray:
+        """(H, W) bool: where frame t shows the post (coverage >= 0.5); all False without one."""
+        t = self._check_t(t)
+        return self._post_cover(t) >= 0.5
 
     def mask(self, t: int) -> np.ndarray:
         """(H, W) uint8 labels of frame t: 0 background, k + 1 where ``features[k]`` is visible.
 
         A pixel belongs to a feature when its centre lies inside the feature's shape (coverage
-        >= 0.5) and no nearer feature covers it.
+        >= 0.5) and no nearer feature (nor the post) covers it.
         """
         t = self._check_t(t)
         labels = np.zeros((self.height, self.width), np.uint8)
@@ -276,10 +297,13 @@ class Scene:
                 continue
             alpha, _, _ = self._coverage(i, t, np.arange(x0, x1, dtype=np.float64), np.arange(y0, y1, dtype=np.float64))
             labels[y0:y1, x0:x1][alpha >= 0.5] = i + 1
+        if "post" in self.params:
+            labels[self._post_cover(t) >= 0.5] = 0
         return labels
 
     def static_mask(self, t: int) -> np.ndarray:
-        """(H, W) bool: True where frame t shows only the static world (no feature, no string)."""
+        """(H, W) bool: True where frame t shows only the static world (no feature, no string; the
+        post is static world, and hides what passes behind it)."""
         t = self._check_t(t)
         moving = np.zeros((self.height, self.width), np.uint8)
         for i in self._order:
@@ -288,6 +312,8 @@ class Scene:
                 continue
             alpha, _, _ = self._coverage(i, t, np.arange(x0, x1, dtype=np.float64), np.arange(y0, y1, dtype=np.float64))
             moving[y0:y1, x0:x1] |= (alpha > 0).astype(np.uint8)
+        if "post" in self.params:
+            moving[self._post_cover(t) >= 1.0] = 0     # the post hides what moves behind it
         if self.kind == "pendulum":
             p0, p1 = self._string(t)
             cv2.line(moving, p0, p1, 1, self._string_width + 2, cv2.LINE_8, 4)
@@ -318,6 +344,8 @@ class Scene:
         seen = alpha * ((xs >= 0) & (xs < self.width))[None, :] * ((ys >= 0) & (ys < self.height))[:, None]
         for j in self._order[self._order.index(i) + 1:]:
             seen = seen * (1.0 - self._coverage(j, t, xs, ys)[0])
+        if "post" in self.params:
+            seen = seen * (1.0 - self._post_cover(t, xs, ys))
         return float(np.clip(seen.sum() / total, 0.0, 1.0))
 
     @cached_property
@@ -341,7 +369,8 @@ class Scene:
             bounces={n: self._motion.bounces(i, self.frames) for i, n in enumerate(self._names)},
             depth={f.name: f.depth for f in self._specs},
             radius={f.name: float(f.size) for f in self._specs},
-            gain=self._gain.copy())
+            gain=self._gain.copy(),
+            post=tuple(self.params["post"]) if "post" in self.params else None)
 
     @cached_property
     def outlines(self) -> dict[str, np.ndarray]:

@@ -25,7 +25,7 @@ class Truth:
         +x towards +y, i.e. clockwise on screen).
     scale : (T,) uniform scale relative to frame 0 in reference coordinates.
     visible : (T,) fraction in [0, 1] of the feature's area that is visible in frame t (not
-        hidden by a nearer feature and inside the image), from anti-aliased coverage.
+        hidden by a nearer feature or the post, and inside the image), from anti-aliased coverage.
     lcat : (T, 4) ``(s, theta, u, v)`` with ``M_t = T(u, v) R(theta) S(s)`` mapping frame-0
         reference points of the feature to its frame-t reference points.
     camera : (T, 3, 3) homographies mapping frame-t image pixels to reference pixels.
@@ -33,6 +33,8 @@ class Truth:
     depth : depth code per feature, 0 nearest (paper Sec. 3.2).
     radius : feature size in reference pixels at frame 0 (disc radius, or half side of a box).
     gain : (T,) global luminance factor applied to frame t (1 without a lighting ramp).
+    post : ``(x, half_width)`` of the static post in reference pixels (the vertical band
+        ``|x_ref - x| <= half_width``, in front of every feature), or None without one.
     """
 
     features: tuple[str, ...]
@@ -47,6 +49,7 @@ class Truth:
     depth: dict[str, int]
     radius: dict[str, float]
     gain: np.ndarray
+    post: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         # Truth is shared by every caller of a scene: make its arrays read-only.
@@ -66,6 +69,7 @@ class Truth:
         out["depth"] = {k: int(v) for k, v in self.depth.items()}
         out["radius"] = {k: float(v) for k, v in self.radius.items()}
         out["gain"] = self.gain.tolist()
+        out["post"] = None if self.post is None else [float(v) for v in self.post]
         return out
 
     @classmethod
@@ -79,4 +83,6 @@ class Truth:
         kw["depth"] = {k: int(v) for k, v in data["depth"].items()}
         kw["radius"] = {k: float(v) for k, v in data["radius"].items()}
         kw["gain"] = np.asarray(data["gain"], np.float64)
+        post = data.get("post")
+        kw["post"] = None if post is None else (float(post[0]), float(post[1]))
         return cls(**kw)

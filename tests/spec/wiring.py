@@ -4,7 +4,7 @@ at load, before the params a test is about are looked at)."""
 from __future__ import annotations
 
 from mcflow.nodes import all_ops
-from mcflow.nodes.kinds import Camera, DepthCodes, Selection, Sections, SynthFrames, Trails, Tracks
+from mcflow.nodes.kinds import Camera, DepthCodes, Occlusion, Selection, Sections, SynthFrames, Trails, Tracks
 from mcflow.op import Frames, takes
 
 # a frames source `src` and one producer of every other kind, none of them run by a load
@@ -15,9 +15,11 @@ PRODUCERS = ("  src: {op: solid}\n"
              "  dep: {op: depth, inputs: {track: trk}}\n"
              "  trl: {op: trails, inputs: {track: trk}}\n"
              "  sec: {op: sections, inputs: {trails: trl}}\n"
-             "  sel: {op: select, inputs: {sections: sec}}\n")
+             "  sel: {op: select, inputs: {sections: sec}}\n"
+             "  bg: {op: background, inputs: {frames: syn, track: trk}}\n"
+             "  occ: {op: occlusion, inputs: {frames: syn, track: trk, background: bg}}\n")
 NODE_OF = {Frames: "src", SynthFrames: "syn", Camera: "cam", Tracks: "trk", DepthCodes: "dep", Trails: "trl",
-           Sections: "sec", Selection: "sel"}
+           Sections: "sec", Selection: "sel", Occlusion: "occ"}
 
 
 def wires(op_name: str) -> str:

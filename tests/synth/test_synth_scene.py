@@ -178,3 +178,37 @@ def test_construction_is_cheap_and_frames_are_fast():
         times.append(time.perf_counter() - t0)
     # About a millisecond on a laptop core without noise; generous for a loaded CI machine.
     assert np.median(times) < 0.02
+
+
+@pytest.mark.parametrize("camera", CAMERAS)
+def test_a_post_stands_in_front_of_the_feature_and_belongs_to_the_plate(camera):
+    import cv2
+
+    scene = make_scene("bounce", camera=camera, seed=3, post=True)
+    x, half = scene.params["post"]
+    assert make_scene(**scene.params).frame(40).tobytes() == scene.frame(40).tobytes()   # params rebuild it
+    hidden = []
+    for t in range(0, scene.frames, 3):
+        post = scene.occluder_mask(t)
+        assert post.any()
+        img, plate = scene.frame(t), scene.plate(t)
+        inner = cv2.erode(post.astype(np.uint8), np.ones((3, 5), np.uint8)) > 0   # off its anti-aliased edge
+        np.testing.assert_array_equal(img[inner], plate[inner])     # nothing is ever drawn over it
+        assert not (scene.mask(t) > 0)[post].any()                  # no feature pixel on it
+        assert scene.static_mask(t)[inner].all()                    # it is the static world
+        hidden.append(scene.truth.visible["ball"][t])
+        # its width in image px is its width in reference px over the zoom (a roll tilts it a little)
+        widths = post.sum(axis=1)
+        zoom = np.sqrt(abs(np.linalg.det(scene.truth.camera[t][:2, :2])))
+        assert abs(widths[widths > 0].mean() - 2 * half / zoom) <= 1.0
+    assert min(hidden) < 0.9          # the ball passes behind it
+    assert scene.truth.post == (x, half)
+    assert Truth.from_json(json.loads(json.dumps(scene.truth.to_json()))).post == (x, half)
+
+
+def test_without_a_post_nothing_changes():
+    a, b = make_scene("crossing", seed=2), make_scene("crossing", seed=2, post=False)
+    assert "post" not in a.params and a.frame(20).tobytes() == b.frame(20).tobytes()
+    assert not a.occluder_mask(20).any() and a.truth.post is None
+    with pytest.raises(ValueError, match="post"):
+        make_scene("bounce", post=[1.0, -2.0])

@@ -1,0 +1,322 @@
+"""The occlusion buffer (paper Sec. 4.3): what stood in front of each feature, remembered.
+
+Templates (:mod:`mcflow.vision.occluders`) are accumulated over time, each pixel with its colour,
+in the compensated (world) coordinates of the camera; a pixel is forgotten when the colour now seen
+there differs from the stored one by more than the tolerance (the occluder moved, or a feature now
+passes in front of it). The buffer at frame t says where, along the path the feature took,
+something lies in front of it: its cues are hidden there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from .occluders import Box, colour_distance, occluder_template, smooth, stays_put
+
+_MOVED_ON = 0.3      # a template is judged against frames where the feature has moved this share of its radius
+
+
+class Canvas:
+    """World (compensated) pixels over every frame's view: where per-pixel knowledge that must
+    follow the static world under a moving camera is kept.
+
+    Parameters
+    ----------
+    homographies : (T, 3, 3) frame-t image pixels -> reference pixels.
+    size : (width, height) of the frames.
+    """
+
+    def __init__(self, homographies: np.ndarray, size: tuple[int, int]):
+        self.hom = np.asarray(homographies, np.float64)
+        self.size = (int(size[0]), int(size[1]))
+        w, h = self.size
+        corners = np.array([[0, 0, 1], [w - 1, 0, 1], [w - 1, h - 1, 1], [0, h - 1, 1]], np.float64)
+        ref = np.einsum("tij,nj->tni", self.hom, corners)
+        ref = ref[..., :2] / ref[..., 2:]
+        lo = np.floor(ref.reshape(-1, 2).min(axis=0)) - 2
+        hi = np.ceil(ref.reshape(-1, 2).max(axis=0)) + 3
+        # A camera that runs off (a degenerate homography) must not make a huge canvas.
+        span = np.minimum(hi - lo, 8 * np.array([w, h]))
+        self.origin = lo
+        self.shape = (int(span[1]), int(span[0]))    # rows, columns
+
+    def to_canvas(self, t: int) -> np.ndarray:
+        """3x3: frame-t image pixels -> canvas pixels."""
+        shift = np.array([[1, 0, -self.origin[0]], [0, 1, -self.origin[1]], [0, 0, 1]], np.float64)
+        return shift @ self.hom[t]
+
+    def splat(self, t: int, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The canvas pixels ``(cy, cx)`` (nearest) of frame t's ``mask`` pixels, and which of
+        ``mask``'s pixels (in ``np.nonzero`` order) they are."""
+        ys, xs = np.nonzero(mask)
+        pts = np.stack([xs, ys, np.ones_like(xs)], axis=1).astype(np.float64) @ self.to_canvas(t).T
+        cx = np.rint(pts[:, 0] / pts[:, 2]).astype(np.int64)
+        cy = np.rint(pts[:, 1] / pts[:, 2]).astype(np.int64)
+        ok = np.flatnonzero((cx >= 0) & (cx < self.shape[1]) & (cy >= 0) & (cy < self.shape[0]))
+        return cy[ok], cx[ok], ok
+
+    def view(self, t: int, layer: np.ndarray) -> np.ndarray:
+        """A canvas-sized bool ``layer`` seen from frame ``t`` ((H, W) bool, nearest-neighbour)."""
+        w, h = self.size
+        if not layer.any():
+            return np.zeros((h, w), bool)
+        warped = cv2.warpPerspective(layer.astype(np.uint8), self.to_canvas(t), (w, h),
+                                     flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP, borderValue=0)
+        return warped.astype(bool)
+
+
+class OcclusionBuffer:
+    """The occlusion buffer of one feature: occluding pixels with their colours, kept on a
+    :class:`Canvas` so they stay on the static world under a moving camera.
+
+    Parameters
+    ----------
+    canvas : the clip's :class:`Canvas`.
+    tolerance : a stored pixel whose colour now differs by more than this (levels) is forgotten.
+    """
+
+    def __init__(self, canvas: Canvas, *, tolerance: float = 20.0):
+        self.canvas = canvas
+        self.colour = np.zeros(canvas.shape + (3,), np.float32)
+        self.valid = np.zeros(canvas.shape, bool)
+        self.tolerance = float(tolerance)
+
+    def update(self, t: int, frame: np.ndarray, template: np.ndarray) -> np.ndarray:
+        """Forget what frame ``t`` shows has changed, add frame ``t``'s template, and return the
+        buffer in frame-t pixels ((H, W) bool).
+
+        ``frame`` is (H, W, 3) uint8 or :func:`smooth`-ed float32.
+        """
+        img = frame if frame.dtype == np.float32 else smooth(frame)
+        w, h = self.canvas.size
+        if self.valid.any():
+            ys, xs = np.nonzero(self.valid)
+            inv = np.linalg.inv(self.canvas.to_canvas(t))
+            pts = np.stack([xs, ys, np.ones_like(xs)], axis=1).astype(np.float64) @ inv.T
+            ix = np.rint(pts[:, 0] / pts[:, 2]).astype(np.int64)
+            iy = np.rint(pts[:, 1] / pts[:, 2]).astype(np.int64)
+            seen = (ix >= 0) & (ix < w) & (iy >= 0) & (iy < h)
+            now = img[iy[seen], ix[seen]]
+            gone = colour_distance(now, self.colour[ys[seen], xs[seen]]) > self.tolerance
+            self.valid[ys[seen][gone], xs[seen][gone]] = False
+        tmpl = np.asarray(template, bool)
+        if tmpl.any():
+            cy, cx, ok = self.canvas.splat(t, tmpl)
+            ys, xs = np.nonzero(tmpl)
+            self.valid[cy, cx] = True
+            self.colour[cy, cx] = img[ys[ok], xs[ok]]
+        return self.view(t) | tmpl
+
+    def view(self, t: int) -> np.ndarray:
+        """The buffer seen from frame ``t`` ((H, W) bool)."""
+        return self.canvas.view(t, self.valid)
+
+
+@dataclass(frozen=True)
+class SparseMask:
+    """A bool mask of a frame kept as its bounding box, bit-packed (``np.packbits`` of the box's rows)."""
+
+    x0: int
+    y0: int
+    width: int
+    height: int
+    bits: np.ndarray     # uint8, packbits of the (height, width) box, row-major
+
+    @classmethod
+    def of(cls, mask: np.ndarray) -> "SparseMask":
+        box = Box.around(np.asarray(mask, bool), 0)
+        if box is None:
+            return cls(0, 0, 0, 0, np.zeros(0, np.uint8))
+        part = np.ascontiguousarray(mask[box.slice], bool)
+        return cls(box.x0, box.y0, box.x1 - box.x0, box.y1 - box.y0, np.packbits(part.ravel()))
+
+    @property
+    def empty(self) -> bool:
+        return self.width == 0
+
+    def full(self, size: tuple[int, int]) -> np.ndarray:
+        """The (H, W) bool mask of a ``size = (width, height)`` frame."""
+        out = np.zeros((size[1], size[0]), bool)
+        if self.width:
+            n = self.width * self.height
+            out[self.y0:self.y0 + self.height, self.x0:self.x0 + self.width] = (
+                np.unpackbits(self.bits, count=n).astype(bool).reshape(self.height, self.width))
+        return out
+
+
+@dataclass(frozen=True)
+class OcclusionSet:
+    """Per feature and frame: the template of occluding pixels (``front``) and the occlusion
+    buffer seen from that frame (``buffer``), as :class:`SparseMask` tuples."""
+
+    width: int
+    height: int
+    front: dict          # name -> tuple of SparseMask, one per frame
+    buffer: dict         # name -> tuple of SparseMask, one per frame
+
+    def hidden(self, name: str, t: int) -> np.ndarray | None:
+        """(H, W) bool: where the cues of feature ``name`` at frame ``t`` are hidden (None: nowhere)."""
+        masks = self.buffer.get(name)
+        if masks is None or not 0 <= t < len(masks) or masks[t].empty:
+            return None
+        # one px more: the occluder's own anti-aliased edge, which mixes with what is behind it
+        return cv2.dilate(masks[t].full((self.width, self.height)).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+
+    def in_front(self, name: str, t: int) -> np.ndarray:
+        """(H, W) bool: the occluding pixels in front of feature ``name`` at frame ``t``."""
+        return self.front[name][t].full((self.width, self.height))
+
+
+def changed(frames, canvas: Canvas, *, tolerance: float = 20.0, read=None, progress=None) -> np.ndarray:
+    """Where anything ever moved: the canvas pixels whose colour changed by more than
+    ``tolerance`` between two consecutive frames (the earlier warped into the later by the
+    camera), at any time of the clip, less two pixels round each changed area (an occluder's own
+    edge mixes with what passes behind it, and must stay unchanged). Nothing there is a static
+    occluder; a feature passing leaves its whole path changed.
+
+    ``read(t)`` gives frame ``t`` :func:`smooth`-ed (default: from ``frames``); ``progress``, a
+    bar (``update(1)`` per frame) or None.
+    """
+    read = read or (lambda t: smooth(np.asarray(frames.get(t))))
+    w, h = canvas.size
+    out = np.zeros(canvas.shape, bool)
+    prev = None
+    for t in range(len(frames)):
+        f = read(t)
+        if prev is not None:
+            m = np.linalg.inv(canvas.hom[t]) @ canvas.hom[t - 1]      # frame t-1 pixels -> frame t pixels
+            if np.allclose(m, np.eye(3), atol=1e-9):
+                moved = colour_distance(f, prev) > tolerance
+            else:
+                warped = cv2.warpPerspective(prev, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+                inside = cv2.warpPerspective(np.ones((h, w), np.uint8), m, (w, h), flags=cv2.INTER_NEAREST,
+                                             borderValue=0).astype(bool)
+                moved = inside & (colour_distance(f, warped) > tolerance)
+            if moved.any():
+                cy, cx, _ = canvas.splat(t, moved)
+                out[cy, cx] = True
+        prev = f
+        if progress is not None:
+            progress.update(1)
+    return cv2.erode(out.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+
+
+def heading(tracks, name: str, t: int, span: int = 3) -> np.ndarray:
+    """The direction feature ``name`` moves in at frame ``t``, in frame-t image pixels: its
+    centroid from ``t - span`` to ``t + span`` (clipped to the track)."""
+    ft = tracks.features[name]
+    hom = np.asarray(tracks.homographies, np.float64)
+    a, b = max(t - span, 0), min(t + span, len(ft) - 1)
+    to_image = np.linalg.inv(hom[min(t, len(hom) - 1)])
+    ends = np.array([[*ft.centroid_at(a), 1.0], [*ft.centroid_at(b), 1.0]]) @ to_image.T
+    ends = ends[:, :2] / ends[:, 2:]
+    return ends[1] - ends[0]
+
+
+def _partner(centres: np.ndarray, t: int, distance: float) -> list[int]:
+    """The nearest frames before and after ``t`` whose centroid is at least ``distance`` from
+    frame t's (image pixels of each frame; NaN rows are skipped)."""
+    out = []
+    for step in (-1, 1):
+        k = t + step
+        while 0 <= k < len(centres):
+            d = centres[k] - centres[t]
+            if np.all(np.isfinite(d)) and float(np.hypot(*d)) >= distance:
+                out.append(k)
+                break
+            k += step
+    return out
+
+
+def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int = 1, progress=None) -> OcclusionSet:
+    """Templates and buffers of every tracked feature over a clip.
+
+    Three passes over the frames. The first finds, on the world canvas, where anything ever moved
+    (:func:`changed`): nothing there is a static occluder. The second finds each frame's candidate
+    templates (:func:`occluder_template`). The third keeps the parts of them that stay put while
+    the feature moves on (:func:`stays_put`, against the nearest frames before and after where
+    the feature has moved :data:`_MOVED_ON` of its radius) and runs the buffers.
+
+    Parameters
+    ----------
+    frames, plates : frame sources (``len``, ``get(t)``): the clip and its background plates.
+    tracks : :class:`mcflow.vision.tracks.TrackSet`.
+    tolerance, band : as in :func:`occluder_template` (``tolerance`` also forgets buffer pixels
+        and tells a change between frames).
+    progress : optional ``progress(total) -> bar`` (counts every pass).
+    """
+    from .polygons import polygon_mask
+
+    n = len(frames)
+    if len(plates) != n:
+        raise ValueError(f"{len(plates)} plates for {n} frames")
+    size = (int(tracks.width), int(tracks.height))
+    hom = np.asarray(tracks.homographies, np.float64)
+    if len(hom) != n:
+        raise ValueError(f"{len(hom)} camera homographies for {n} frames")
+    names = list(tracks.features)
+    canvas = Canvas(hom, size)
+    inv = np.linalg.inv(hom)
+
+    def region_at(k: str, t: int) -> np.ndarray | None:
+        ft = tracks.features[k]
+        if t >= len(ft):
+            return None
+        r = polygon_mask(ft.contour(t, hom[t]), size)
+        return r if r.sum() >= 16 else None
+
+    def read(t: int) -> np.ndarray:
+        img = np.asarray(frames.get(t))
+        if img.shape[:2] != (size[1], size[0]):
+            raise ValueError(f"frame {t} is {img.shape[1]}x{img.shape[0]}, the tracks {size[0]}x{size[1]}")
+        return smooth(img)
+
+    bar = progress(3 * n) if progress is not None else None
+    try:
+        moved = changed(frames, canvas, tolerance=tolerance, read=read, progress=bar)
+        cands = {k: [] for k in names}
+        radius = {k: np.full(n, np.nan) for k in names}
+        centres = {k: np.full((n, 2), np.nan) for k in names}
+        for t in range(n):
+            f, p, seen = read(t), None, None
+            for k in names:
+                region = region_at(k, t)
+                tmpl = np.zeros((size[1], size[0]), bool)
+                if region is not None:
+                    if p is None:
+                        p, seen = smooth(np.asarray(plates.get(t))), canvas.view(t, moved)
+                    tmpl = occluder_template(f, p, region, tolerance=tolerance, band=band, seen=seen,
+                                             direction=heading(tracks, k, t))
+                    ys, xs = np.nonzero(region)
+                    centres[k][t] = (xs.mean(), ys.mean())
+                    radius[k][t] = np.sqrt(len(xs) / np.pi)
+                cands[k].append(SparseMask.of(tmpl))
+            if bar is not None:
+                bar.update(1)
+        buffers = {k: OcclusionBuffer(canvas, tolerance=tolerance) for k in names}
+        front = {k: [] for k in names}
+        held = {k: [] for k in names}
+        for t in range(n):
+            f = read(t)
+            for k in names:
+                tmpl = cands[k][t].full(size)
+                if tmpl.any():
+                    ft = tracks.features[k]
+                    keep = np.zeros(tmpl.shape, bool)
+                    for u in _partner(centres[k], t, max(2.0, _MOVED_ON * radius[k][t])):
+                        world = inv[u] @ hom[t]
+                        along = inv[u] @ ft.matrix(u) @ np.linalg.inv(ft.matrix(t)) @ hom[t]
+                        keep |= stays_put(tmpl, cands[k][u].full(size), world, along)
+                    tmpl = keep
+                front[k].append(SparseMask.of(tmpl))
+                held[k].append(SparseMask.of(buffers[k].update(t, f, tmpl)))
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return OcclusionSet(size[0], size[1], {k: tuple(v) for k, v in front.items()},
+                        {k: tuple(v) for k, v in held.items()})
