@@ -1,10 +1,12 @@
 # The embedded demo: a synthetic textured ball bouncing under gravity, with streak lines and
 # ghosting lines. Runs with no user file:  mcflow run graphs/demo.yaml   (writes demo.mp4)
 #
-# The whole augmentation pipeline of the paper (Sec. 3 and 4.1) runs on the rendered frames:
-# camera compensation, LCAT tracking (the synthetic source brings its own frame-0 outline),
-# correspondence trails over the trailing edge, smooth sections, the H-filter, then per frame the
-# streaks and ghosts. No ground truth is used on the way.
+# The whole pipeline of the paper (Sec. 3, 4.1, 4.4) runs on the rendered frames: camera
+# compensation, LCAT tracking (the synthetic source brings its own frame-0 outline), correspondence
+# trails over the trailing edge, smooth sections, the H-filter, the background plate, then per frame
+# the streaks and ghosts, and the frame rebuilt from the plate and the ball's cell. No ground truth
+# is used on the way. With something in front of the ball, see graphs/streaks.yaml (its occlusion
+# node) and `mcflow synth bounce --post`.
 #   mcflow run graphs/demo.yaml --set style.streak.width=10 --report r.json   # reruns only render onward
 mcflow: 1
 description: synthetic bouncing ball with streak lines and ghosting
@@ -17,6 +19,8 @@ nodes:
   trails:    {op: trails, inputs: {track: track}}
   sections:  {op: sections, inputs: {trails: trails}}
   select:    {op: select, inputs: {sections: sections}}
+  background: {op: background, inputs: {frames: source, track: track}}
   render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth}, params: {opacity: 1.0}}
-  composite: {op: composite, inputs: {frames: source, layer: render}}
+  composite: {op: composite, inputs: {frames: source, layer: render, background: background, track: track, depth: depth},
+              params: {mode: cells}}
   write:     {op: write_video, inputs: {frames: composite}, params: {path: demo.mp4}}

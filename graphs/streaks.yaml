@@ -21,7 +21,8 @@ nodes:
   background: {op: background, inputs: {frames: source, track: track}}
   occlusion: {op: occlusion, inputs: {frames: source, track: track, background: background}}
   render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth, occlusion: occlusion}}
-  composite: {op: composite, inputs: {frames: source, layer: render}}
+  composite: {op: composite, inputs: {frames: source, layer: render, background: background, track: track, depth: depth,
+                                      occlusion: occlusion}, params: {mode: cells}}
   write:     {op: write_video, inputs: {frames: composite}, params: {path: streaks.mp4}}
   diagram:   {op: cue_diagram, inputs: {frames: source, trails: trails, sections: sections, select: select, track: track},
               params: {path: sections.png}}

@@ -18,6 +18,7 @@ class PlateClip(Frames):
     source: Any          # the input frames value (a video, a synthetic scene, stored frames)
     patches: tuple       # one mcflow.vision.plate.Patch per frame
     digests: tuple       # per frame: hash of its patch (with the source frame's hash: the frame hash)
+    margin: int = 0      # px each feature's region was grown by (a cell carries that much round it)
 
     @property
     def info(self) -> dict:
@@ -65,4 +66,4 @@ def background(frames: Frames, track: Tracks, *, margin: Annotated[int, Range(0,
     if unseen:
         warn(f"background: {100.0 * unseen / max(hole, 1):.1f} % of the feature regions no other frame "
              f"showed within {reach} frames; they were inpainted")
-    return PlateClip(source=frames, patches=tuple(patches), digests=tuple(digests))
+    return PlateClip(source=frames, patches=tuple(patches), digests=tuple(digests), margin=int(margin))

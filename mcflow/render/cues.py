@@ -39,7 +39,8 @@ def draw_cues(layer: CueLayer, groups) -> np.ndarray:
         img = layer.read(buf)
         if g.holes:
             polys = [np.round(np.asarray(c, np.float64) * 4).astype(np.int32) for c in g.holes]
-            cv2.fillPoly(hidden, polys, 1, cv2.LINE_8, shift=2)
+            for poly in polys:   # one at a time: fillPoly of several fills where they overlap even-odd
+                cv2.fillPoly(hidden, [poly], 1, cv2.LINE_8, shift=2)
             # clear only the holes' bounding box (the mask is reset there for the next group)
             x0, y0, bw, bh = cv2.boundingRect(np.concatenate(polys) // 4)
             x0, y0 = max(x0 - 1, 0), max(y0 - 1, 0)

@@ -90,24 +90,55 @@ def fill_plate(t: int, get_frame: Callable[[int], np.ndarray], homographies: np.
     used = 0
     hom = np.asarray(homographies, np.float64)
     to_t = np.linalg.inv(hom[t])
-    for k in neighbours(t, len(hom), reach):
-        if not todo.any():
-            break
-        used += 1
-        m = to_t @ hom[k]   # frame-k pixels -> frame-t pixels
-        # usable: inside frame k and off its features, one pixel in so bilinear taps stay usable
-        usable = cv2.erode((~covered(k)).astype(np.uint8), np.ones((3, 3), np.uint8), borderValue=0)
-        seen = cv2.warpPerspective(usable, m, (w, h), flags=cv2.INTER_NEAREST, borderValue=0).astype(bool)
-        take = todo & seen
-        if not take.any():
-            continue
-        warped = cv2.warpPerspective(np.asarray(get_frame(k)), m, (w, h), flags=cv2.INTER_LINEAR,
-                                     borderMode=cv2.BORDER_REPLICATE)
-        image[take] = warped[take]
-        todo &= ~take
+    ys, xs = np.nonzero(hole)
+    if len(xs):
+        # only the hole's box of each neighbour is warped (a warp is computed per output pixel,
+        # so the box of the whole-frame warp is the same)
+        x0, y0 = int(xs.min()), int(ys.min())
+        bw, bh = int(xs.max()) + 1 - x0, int(ys.max()) + 1 - y0
+        box = np.s_[y0:y0 + bh, x0:x0 + bw]
+        shift = np.array([[1.0, 0, -x0], [0, 1.0, -y0], [0, 0, 1.0]])
+        part, left = image[box], todo[box]
+        for k in neighbours(t, len(hom), reach):
+            if not left.any():
+                break
+            used += 1
+            m = shift @ to_t @ hom[k]   # frame-k pixels -> the box of frame t
+            # usable: inside frame k and off its features, one pixel in so bilinear taps stay usable;
+            # only the part of frame k the box sees (plus the margin and a pixel) is worked out
+            src = _source_box(m, bw, bh, w, h, margin + 2)
+            if src is None:
+                continue
+            sx0, sy0, sx1, sy1 = src
+            feat = np.asarray(features_at(k), bool)[sy0:sy1, sx0:sx1].astype(np.uint8)
+            near = cv2.dilate(feat, grow) if grow is not None else feat
+            usable = cv2.erode((near == 0).astype(np.uint8), np.ones((3, 3), np.uint8), borderValue=0)
+            into = m @ np.array([[1.0, 0, sx0], [0, 1.0, sy0], [0, 0, 1.0]])
+            seen = cv2.warpPerspective(usable, into, (bw, bh), flags=cv2.INTER_NEAREST, borderValue=0).astype(bool)
+            take = left & seen
+            if not take.any():
+                continue
+            warped = cv2.warpPerspective(np.asarray(get_frame(k)), m, (bw, bh), flags=cv2.INTER_LINEAR,
+                                         borderMode=cv2.BORDER_REPLICATE)
+            part[take] = warped[take]
+            left &= ~take
     if todo.any():
         image = cv2.inpaint(image, todo.astype(np.uint8), 3, cv2.INPAINT_TELEA)
     return Plate(image=image, hole=hole, inpainted=todo, frames_used=used)
+
+
+def _source_box(m: np.ndarray, bw: int, bh: int, w: int, h: int, pad: int) -> tuple[int, int, int, int] | None:
+    """The box of a ``w`` x ``h`` source frame that the ``bw`` x ``bh`` output of the warp ``m``
+    (source -> output pixels) reads, grown by ``pad``; None when it misses the frame."""
+    corners = np.array([[0, 0, 1], [bw - 1, 0, 1], [bw - 1, bh - 1, 1], [0, bh - 1, 1]], np.float64)
+    src = corners @ np.linalg.inv(m).T
+    if np.any(np.abs(src[:, 2]) < 1e-12):
+        return 0, 0, w, h
+    xy = src[:, :2] / src[:, 2:]
+    x0, y0 = int(np.floor(xy[:, 0].min())) - pad, int(np.floor(xy[:, 1].min())) - pad
+    x1, y1 = int(np.ceil(xy[:, 0].max())) + pad + 1, int(np.ceil(xy[:, 1].max())) + pad + 1
+    x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, w), min(y1, h)
+    return (x0, y0, x1, y1) if x1 > x0 and y1 > y0 else None
 
 
 def feature_mask(tracks, t: int, size: tuple[int, int]) -> np.ndarray:

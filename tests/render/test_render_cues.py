@@ -113,3 +113,22 @@ def test_golden_frames_of_presets(ctx, preset, tmp_path):
         pytest.fail(f"{preset}: {bad.sum()} pixels differ from the golden frame by > 2 levels (max {diff.max()}); "
                     f"rendered | golden | diff x8: {out}")
     assert img[..., 3].max() > 100, "the frame holds cues"
+
+
+def test_overlapping_holes_both_hide_the_cues(ctx):
+    """A feature's cues are hidden inside every hole, where two holes overlap too (filled one by one,
+    not even-odd as one multi-polygon fill would)."""
+    from types import SimpleNamespace
+
+    from mcflow.cues.streaks import Polylines
+
+    centres = np.array([[x, 16.0] for x in range(4, 60, 2)], np.float32)
+    discs = (centres, np.full(len(centres), 3.0, np.float32), np.tile([[1, 1, 1, 1]], (len(centres), 1)).astype(np.float32))
+    a = np.array([[10, 6], [40, 6], [40, 26], [10, 26]], np.float64)
+    b = np.array([[30, 6], [54, 6], [54, 26], [30, 26]], np.float64)   # overlaps a over x = 30..40
+    group = SimpleNamespace(lines=Polylines(), discs=discs, holes=[a, b], hidden=None)
+    with CueLayer(64, 32, ctx=ctx) as layer:
+        img = draw_cues(layer, [group])
+    alpha = img[..., 3]
+    assert alpha[16, 5] > 200                 # outside both holes the streak is drawn
+    assert alpha[10:23, 12:52].max() == 0     # inside either, the overlap included, nothing

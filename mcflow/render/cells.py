@@ -1,0 +1,146 @@
+"""Feature cells and the cell compositor (paper Sec. 4.4).
+
+A *cell* is one feature cut out of its frame: premultiplied RGBA with an anti-aliased matte from the
+feature's tracked contour (or, where the background plate grew each feature's hole by a margin, that
+whole hole: what the outline missed of the feature goes with it), the occluding pixels in front of it (the occlusion template, Sec. 4.3)
+left out of the matte and kept to go back on top, and what maps it to the camera-compensated frame
+(the camera homography ``H_t``) and to the outline frame (the feature's LCAT ``M_t``), so a later
+stage can warp it in compensated coordinates and put it back. A cell is kept in frame-t pixels:
+cutting it out and compositing it back unchanged resamples nothing.
+
+The composite of a frame: the background plate; the cells furthest first; the cue layer (each
+feature's cues are already hidden inside every feature at least as near, and behind what stood in
+front of it: :func:`mcflow.cues.frame.frame_cues`); and last the occluding pixels, which are never
+covered. Everything is premultiplied "over" in 8-bit integers (:mod:`mcflow.render.composite`),
+computed inside each cell's box only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from ..vision.polygons import polygon_mask
+from .composite import over, premultiply
+
+SUPERSAMPLE = 8      # matte samples per pixel, per axis
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One feature at one frame (see the module docstring)."""
+
+    feature: str
+    depth: int
+    x0: int
+    y0: int
+    rgba: np.ndarray          # (h, w, 4) uint8 premultiplied, frame-t pixels from (x0, y0)
+    front: np.ndarray         # (h, w) bool: occluding pixels, composited back on top
+    to_reference: np.ndarray  # 3x3: frame-t pixels -> compensated (reference) pixels, H_t
+    lcat: np.ndarray          # 3x3: the feature's outline-frame compensated points -> frame t's, M_t
+
+    @property
+    def box(self):
+        h, w = self.rgba.shape[:2]
+        return np.s_[self.y0:self.y0 + h, self.x0:self.x0 + w]
+
+
+def matte(contour: np.ndarray, size: tuple[int, int]) -> tuple[int, int, np.ndarray] | None:
+    """Anti-aliased coverage of a closed polygon: ``(x0, y0, alpha)`` with ``alpha`` (h, w) uint8
+    over its pixel box in a ``size = (width, height)`` frame, from :data:`SUPERSAMPLE` x
+    :data:`SUPERSAMPLE` samples per pixel; None when it covers no pixel."""
+    c = np.asarray(contour, np.float64).reshape(-1, 2)
+    if len(c) < 3 or not np.all(np.isfinite(c)):
+        return None
+    w, h = size
+    pad = 1
+    x0, y0 = max(int(np.floor(c[:, 0].min())) - pad, 0), max(int(np.floor(c[:, 1].min())) - pad, 0)
+    x1, y1 = min(int(np.ceil(c[:, 0].max())) + pad + 1, w), min(int(np.ceil(c[:, 1].max())) + pad + 1, h)
+    if x1 <= x0 or y1 <= y0:
+        return None
+    s = SUPERSAMPLE
+    big = np.zeros(((y1 - y0) * s, (x1 - x0) * s), np.uint8)
+    # sample (i, j) of pixel (x, y) sits at (x - 0.5 + (i + 0.5) / s): pixel centres are at integers
+    pts = np.round(((c - [x0, y0] + 0.5) * s - 0.5) * 16).astype(np.int32)
+    cv2.fillPoly(big, [pts], 255, cv2.LINE_8, shift=4)
+    # fillPoly takes the samples on a span's right and bottom ends too: one sample too many there
+    big = cv2.erode(big, np.ones((2, 2), np.uint8), anchor=(0, 0), borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    alpha = cv2.resize(big, (x1 - x0, y1 - y0), interpolation=cv2.INTER_AREA)
+    if not alpha.any():
+        return None
+    return x0, y0, alpha
+
+
+def _hole_matte(contour: np.ndarray, size: tuple[int, int], margin: float) -> tuple[int, int, np.ndarray] | None:
+    """The matte of a cell that carries the plate's hole round its feature: the contour's pixels
+    grown by ``margin`` as the plate grew them, and one pixel more, all opaque (its edge falls where
+    the plate is the frame, so it needs no softening); ``(x0, y0, alpha)`` as :func:`matte`."""
+    c = np.asarray(contour, np.float64).reshape(-1, 2)
+    if len(c) < 3 or not np.all(np.isfinite(c)):
+        return None
+    w, h = size
+    m = int(np.ceil(margin)) + 1
+    x0, y0 = max(int(np.floor(c[:, 0].min())) - m - 1, 0), max(int(np.floor(c[:, 1].min())) - m - 1, 0)
+    x1, y1 = min(int(np.ceil(c[:, 0].max())) + m + 2, w), min(int(np.ceil(c[:, 1].max())) + m + 2, h)
+    if x1 <= x0 or y1 <= y0:
+        return None
+    inside = polygon_mask(c - [x0, y0], (x1 - x0, y1 - y0)).astype(np.uint8)
+    alpha = cv2.dilate(inside, np.ones((2 * m + 1, 2 * m + 1), np.uint8)) * np.uint8(255)
+    return (x0, y0, alpha) if alpha.any() else None
+
+
+def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, margin: float = 0.0) -> list[Cell]:
+    """Every tracked feature of frame ``t`` as a :class:`Cell`, furthest first.
+
+    Parameters
+    ----------
+    frame : (H, W, 3) uint8, frame t.
+    tracks : :class:`mcflow.vision.tracks.TrackSet`.
+    depth : :class:`mcflow.depth.model.DepthOrder` or ``{feature: code}`` (0 nearest), or None.
+    occlusion : :class:`mcflow.vision.occlusion_buffer.OcclusionSet`, or None: the pixels in front
+        of each feature leave its matte and go back on top.
+    margin : px the matte reaches beyond the tracked contour: the margin the background plate
+        removed round each feature (``background.margin``), so what the tracked outline missed of
+        the feature (its true edge, its motion blur) is in the cell and moves with it.
+    """
+    img = np.asarray(frame)
+    h, w = img.shape[:2]
+    codes = dict(getattr(depth, "codes", depth) or {})
+    t_img = min(int(t), tracks.frames - 1)
+    hom = np.asarray(tracks.homographies[t_img], np.float64)
+    cells = []
+    for name, ft in tracks.features.items():
+        if t >= len(ft):
+            continue
+        contour = ft.contour(t, hom)
+        cut = matte(contour, (w, h)) if margin <= 0 else _hole_matte(contour, (w, h), margin)
+        if cut is None:
+            continue
+        x0, y0, alpha = cut
+        box = np.s_[y0:y0 + alpha.shape[0], x0:x0 + alpha.shape[1]]
+        front = np.zeros(alpha.shape, bool)
+        if occlusion is not None and name in occlusion.front:
+            front = occlusion.in_front(name, t)[box]
+        a = np.where(front, 0, alpha).astype(np.uint8)
+        rgba = premultiply(np.concatenate([img[box], a[..., None]], axis=2))
+        cells.append(Cell(name, int(codes.get(name, 0)), x0, y0, rgba, front, hom.copy(), ft.matrix(t)))
+    cells.sort(key=lambda c: (-c.depth, c.feature))
+    return cells
+
+
+def composite_cells(plate: np.ndarray, cells: list[Cell], layer: np.ndarray | None, frame: np.ndarray) -> np.ndarray:
+    """The frame rebuilt: ``plate``, the ``cells`` in order (furthest first), the premultiplied cue
+    ``layer`` (or None), then each cell's occluding pixels from ``frame`` on top. (H, W, 3) uint8."""
+    out = np.array(plate, np.uint8, copy=True)
+    for c in cells:
+        region = out[c.box]
+        region[...] = over(c.rgba, region)
+    if layer is not None:
+        out = over(layer, out)
+    src = np.asarray(frame)
+    for c in cells:
+        if c.front.any():
+            out[c.box][c.front] = src[c.box][c.front]
+    return out
