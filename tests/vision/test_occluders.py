@@ -151,3 +151,30 @@ def test_the_buffer_stays_on_the_world_under_a_panning_camera():
 def test_a_sparse_mask_gives_back_its_mask(mask):
     got = SparseMask.of(mask).full((mask.shape[1], mask.shape[0]))
     assert np.array_equal(got, mask)
+
+
+def test_the_occlusion_picture_shows_frames_where_something_was_in_front():
+    from mcflow.vision.occlusion_buffer import OcclusionSet
+    from mcflow.vision.occlusion_picture import TILE_WIDTH, occlusion_montage, pick_frames
+
+    n = 12
+    empty = SparseMask.of(np.zeros((H, W), bool))
+    post = np.zeros((H, W), bool)
+    post[POST] = True
+    found = SparseMask.of(post)
+    front = tuple(found if 4 <= t < 8 else empty for t in range(n))
+    occ = OcclusionSet(W, H, {"ball": front}, {"ball": front})
+    assert pick_frames(occ, 2) == [4, 7] and pick_frames(occ, 10) == [4, 5, 6, 7]
+
+    class Clip:
+        def get(self, t):
+            return _world(t)
+
+    img = occlusion_montage(Clip(), Clip(), occ, [4, 7])
+    rows = round(H * TILE_WIDTH / W)
+    assert img.shape == (2 * rows, 3 * TILE_WIDTH, 3)
+    # the third tile shows the post tinted blue; the first, the frame as it is
+    third = img[:rows, 2 * TILE_WIDTH:]
+    x = int(102 * TILE_WIDTH / W)
+    assert third[rows // 2, x, 2] > third[rows // 2, x, 0] + 40
+    assert abs(int(img[rows // 2, x, 2]) - int(img[rows // 2, x, 0])) < 30
