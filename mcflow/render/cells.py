@@ -3,7 +3,8 @@
 A *cell* is one feature cut out of its frame: premultiplied RGBA with an anti-aliased matte from the
 feature's tracked contour (or, where the background plate grew each feature's hole by a margin, that
 whole hole: what the outline missed of the feature goes with it), the occluding pixels in front of it (the occlusion template, Sec. 4.3)
-left out of the matte and kept to go back on top, and what maps it to the camera-compensated frame
+re-textured with the feature's own colours from neighbouring frames (left out of the matte where
+those are not known) and kept to go back on top, and what maps it to the camera-compensated frame
 (the camera homography ``H_t``) and to the outline frame (the feature's LCAT ``M_t``), so a later
 stage can warp it in compensated coordinates and put it back. A cell is kept in frame-t pixels:
 cutting it out and compositing it back unchanged resamples nothing.
@@ -91,6 +92,14 @@ def _hole_matte(contour: np.ndarray, size: tuple[int, int], margin: float) -> tu
     return (x0, y0, alpha) if alpha.any() else None
 
 
+def behind_known(occlusion, name: str, t: int) -> bool:
+    """Whether the occlusion knows the feature's texture behind what stands in front of it at ``t``."""
+    if occlusion is None or name not in occlusion.front:
+        return False
+    behind = occlusion.texture_behind(name, t)
+    return behind is not None and len(behind) == occlusion.front[name][t].count
+
+
 def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, margin: float = 0.0) -> list[Cell]:
     """Every tracked feature of frame ``t`` as a :class:`Cell`, furthest first.
 
@@ -121,10 +130,18 @@ def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, 
         x0, y0, alpha = cut
         box = np.s_[y0:y0 + alpha.shape[0], x0:x0 + alpha.shape[1]]
         front = np.zeros(alpha.shape, bool)
+        colour = img[box]
         if occlusion is not None and name in occlusion.front:
-            front = occlusion.in_front(name, t)[box]
-        a = np.where(front, 0, alpha).astype(np.uint8)
-        rgba = premultiply(np.concatenate([img[box], a[..., None]], axis=2))
+            whole = occlusion.in_front(name, t)
+            front = whole[box]
+            behind = occlusion.texture_behind(name, t)
+            if front.any() and behind is not None and len(behind) == int(whole.sum()):
+                # the feature's own texture behind the occluder (from the frames it showed there)
+                texture = np.zeros(whole.shape + (3,), np.uint8)
+                texture[whole] = behind
+                colour = np.where(front[..., None], texture[box], colour)
+        a = alpha if behind_known(occlusion, name, t) else np.where(front, 0, alpha).astype(np.uint8)
+        rgba = premultiply(np.concatenate([colour, a[..., None]], axis=2))
         cells.append(Cell(name, int(codes.get(name, 0)), x0, y0, rgba, front, hom.copy(), ft.matrix(t)))
     cells.sort(key=lambda c: (-c.depth, c.feature))
     return cells

@@ -10,13 +10,16 @@ something lies in front of it: its cues are hidden there.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import cv2
 import numpy as np
 
 from .occluders import Box, colour_distance, occluder_template, smooth, stays_put
+from .retexture import retexture
 
 _MOVED_ON = 0.3      # a template is judged against frames where the feature has moved this share of its radius
+_RETEXTURE_REACH = 8  # frames each way the feature's texture behind an occluder is looked for
 
 
 class Canvas:
@@ -137,6 +140,11 @@ class SparseMask:
     def empty(self) -> bool:
         return self.width == 0
 
+    @property
+    def count(self) -> int:
+        """How many pixels are set."""
+        return int(np.unpackbits(self.bits, count=self.width * self.height).sum()) if self.width else 0
+
     def full(self, size: tuple[int, int]) -> np.ndarray:
         """The (H, W) bool mask of a ``size = (width, height)`` frame."""
         out = np.zeros((size[1], size[0]), bool)
@@ -150,12 +158,15 @@ class SparseMask:
 @dataclass(frozen=True)
 class OcclusionSet:
     """Per feature and frame: the template of occluding pixels (``front``) and the occlusion
-    buffer seen from that frame (``buffer``), as :class:`SparseMask` tuples."""
+    buffer seen from that frame (``buffer``), as :class:`SparseMask` tuples, and the feature's own
+    colours behind the template (``behind``: (n, 3) uint8 per frame, in ``np.nonzero`` order of
+    its ``front`` mask)."""
 
     width: int
     height: int
     front: dict          # name -> tuple of SparseMask, one per frame
     buffer: dict         # name -> tuple of SparseMask, one per frame
+    behind: dict = None  # name -> tuple of (n, 3) uint8 arrays, one per frame
 
     def hidden(self, name: str, t: int) -> np.ndarray | None:
         """(H, W) bool: where the cues of feature ``name`` at frame ``t`` are hidden (None: nowhere)."""
@@ -168,6 +179,10 @@ class OcclusionSet:
     def in_front(self, name: str, t: int) -> np.ndarray:
         """(H, W) bool: the occluding pixels in front of feature ``name`` at frame ``t``."""
         return self.front[name][t].full((self.width, self.height))
+
+    def texture_behind(self, name: str, t: int) -> np.ndarray | None:
+        """(n, 3) uint8: the feature's own colours at its ``in_front`` pixels (``np.nonzero`` order)."""
+        return None if not self.behind or name not in self.behind else self.behind[name][t]
 
 
 def changed(frames, canvas: Canvas, *, tolerance: float = 20.0, read=None, progress=None) -> np.ndarray:
@@ -238,7 +253,9 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
     (:func:`changed`): nothing there is a static occluder. The second finds each frame's candidate
     templates (:func:`occluder_template`). The third keeps the parts of them that stay put while
     the feature moves on (:func:`stays_put`, against the nearest frames before and after where
-    the feature has moved :data:`_MOVED_ON` of its radius) and runs the buffers.
+    the feature has moved :data:`_MOVED_ON` of its radius), re-textures them with the feature's own
+    colours from the neighbouring frames where it shows there (:func:`mcflow.vision.retexture.retexture`)
+    and runs the buffers.
 
     Parameters
     ----------
@@ -299,6 +316,18 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
         buffers = {k: OcclusionBuffer(canvas, tolerance=tolerance) for k in names}
         front = {k: [] for k in names}
         held = {k: [] for k in names}
+        behind = {k: [] for k in names}
+        raw = lru_cache(maxsize=2 * _RETEXTURE_REACH + 2)(lambda k: np.asarray(frames.get(k)))
+
+        @lru_cache(maxsize=4 * _RETEXTURE_REACH + 4)
+        def usable(k: str, u: int) -> np.ndarray:
+            """Where frame u shows feature k itself: its region less its edge and what stood in front."""
+            region = region_at(k, u)
+            if region is None:
+                return np.zeros((size[1], size[0]), bool)
+            inner = cv2.erode(region.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+            return inner & ~cands[k][u].full(size)
+
         for t in range(n):
             f = read(t)
             for k in names:
@@ -313,10 +342,13 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
                     tmpl = keep
                 front[k].append(SparseMask.of(tmpl))
                 held[k].append(SparseMask.of(buffers[k].update(t, f, tmpl)))
+                behind[k].append(retexture(t, tmpl, raw(t), tracks.features[k], hom, raw,
+                                           lambda u, k=k: usable(k, u), reach=_RETEXTURE_REACH)
+                                 if tmpl.any() else np.zeros((0, 3), np.uint8))
             if bar is not None:
                 bar.update(1)
     finally:
         if bar is not None:
             bar.close()
     return OcclusionSet(size[0], size[1], {k: tuple(v) for k, v in front.items()},
-                        {k: tuple(v) for k, v in held.items()})
+                        {k: tuple(v) for k, v in held.items()}, {k: tuple(v) for k, v in behind.items()})

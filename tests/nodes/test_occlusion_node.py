@@ -58,3 +58,32 @@ def test_cues_pass_behind_a_post_the_ball_passed_behind(tmp_path, seed, left):
     assert inside <= left * covered_before, f"{inside} cue pixels on the post ({covered_before} without the buffer)"
     assert changed_frames <= 0.1 * scene.frames, f"the post changed in {changed_frames} frames"
     assert both_sides >= 3, f"cues on both sides of the post in only {both_sides} frames"
+
+
+@pytest.mark.slow
+def test_the_ball_behind_the_post_is_re_textured_with_its_own_colours(tmp_path):
+    from mcflow.synth import make_scene
+
+    g = spec.parse_graph(GRAPH.format(seed=3), file="g.yaml", path=tmp_path / "g.yaml", ops=all_ops())
+    runner = Runner(g, Store(tmp_path / "cache"))
+    runner.run(["occlusion"])
+    scene, occ = runner.value("source").scene(), runner.value("occlusion")
+    params = dict(scene.params)
+    params.pop("post")
+    bare = make_scene(**params)          # the same scene without the post: the ball's true colours
+    ours, post = [], []
+    for t in range(scene.frames):
+        front = occ.in_front("ball", t)
+        if not front.any():
+            continue
+        texture = np.zeros(front.shape + (3,), np.uint8)
+        texture[front] = occ.texture_behind("ball", t)
+        ball = front & (bare.mask(t) == 1)
+        truth = bare.frame(t)[ball].astype(int)
+        ours.append(np.abs(texture[ball].astype(int) - truth).max(axis=1))
+        post.append(np.abs(scene.frame(t)[ball].astype(int) - truth).max(axis=1))
+    ours, post = np.concatenate(ours), np.concatenate(post)
+    assert len(ours) > 1000
+    # a striped, dotted, spinning ball taken from other frames through its LCAT: most of it right
+    # to within its texture's edges, far from the post's own colours that it replaces
+    assert np.median(ours) <= 0.25 * np.median(post), (np.median(ours), np.median(post))

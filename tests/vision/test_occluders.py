@@ -178,3 +178,41 @@ def test_the_occlusion_picture_shows_frames_where_something_was_in_front():
     x = int(102 * TILE_WIDTH / W)
     assert third[rows // 2, x, 2] > third[rows // 2, x, 0] + 40
     assert abs(int(img[rows // 2, x, 2]) - int(img[rows // 2, x, 0])) < 30
+
+
+def test_the_texture_behind_an_occluder_comes_from_frames_where_it_shows():
+    from mcflow.vision.lcat import lcat_matrix
+    from mcflow.vision.retexture import retexture
+
+    rng = np.random.default_rng(1)
+    texture = rng.integers(0, 256, (40, 40, 3), dtype=np.uint8)     # the feature, 40x40 px
+
+    def at(t):              # the feature at x = 20 + 3t, y = 40; nothing else in the frame
+        img = np.zeros((H, W, 3), np.uint8)
+        img[40:80, 20 + 3 * t:60 + 3 * t] = texture
+        return img
+
+    class Feature:
+        def __len__(self):
+            return 10
+
+        def matrix(self, t):
+            return lcat_matrix(1.0, 0.0, 3.0 * t, 0.0)
+
+    occluder = np.zeros((H, W), bool)
+    occluder[:, 50:56] = True                                      # a static post
+    t = 4                                                           # the feature spans x = 32..71
+    want = occluder & (at(t).any(axis=2))
+
+    def usable(k):
+        m = np.zeros((H, W), bool)
+        m[40:80, 20 + 3 * k:60 + 3 * k] = True
+        return m & ~occluder
+
+    hom = np.repeat(np.eye(3)[None], 10, axis=0)
+    got = retexture(t, want, at(t), Feature(), hom, at, usable, reach=4)
+    ys, xs = np.nonzero(want)
+    np.testing.assert_array_equal(got, at(t)[ys, xs])              # exactly the feature's own pixels
+    # nothing shows them within reach: inpainted, not left black
+    far = retexture(t, want, at(t), Feature(), hom, at, lambda k: np.zeros((H, W), bool), reach=4)
+    assert far.shape == (len(xs), 3)
