@@ -92,14 +92,6 @@ def _hole_matte(contour: np.ndarray, size: tuple[int, int], margin: float) -> tu
     return (x0, y0, alpha) if alpha.any() else None
 
 
-def behind_known(occlusion, name: str, t: int) -> bool:
-    """Whether the occlusion knows the feature's texture behind what stands in front of it at ``t``."""
-    if occlusion is None or name not in occlusion.front:
-        return False
-    behind = occlusion.texture_behind(name, t)
-    return behind is not None and len(behind) == occlusion.front[name][t].count
-
-
 def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, margin: float = 0.0) -> list[Cell]:
     """Every tracked feature of frame ``t`` as a :class:`Cell`, furthest first.
 
@@ -130,17 +122,18 @@ def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, 
         x0, y0, alpha = cut
         box = np.s_[y0:y0 + alpha.shape[0], x0:x0 + alpha.shape[1]]
         front = np.zeros(alpha.shape, bool)
-        colour = img[box]
+        colour, known = img[box], False
         if occlusion is not None and name in occlusion.front:
             whole = occlusion.in_front(name, t)
             front = whole[box]
             behind = occlusion.texture_behind(name, t)
-            if front.any() and behind is not None and len(behind) == int(whole.sum()):
+            known = behind is not None and len(behind) == int(whole.sum())
+            if known and front.any():
                 # the feature's own texture behind the occluder (from the frames it showed there)
                 texture = np.zeros(whole.shape + (3,), np.uint8)
                 texture[whole] = behind
                 colour = np.where(front[..., None], texture[box], colour)
-        a = alpha if behind_known(occlusion, name, t) else np.where(front, 0, alpha).astype(np.uint8)
+        a = alpha if known else np.where(front, 0, alpha).astype(np.uint8)
         rgba = premultiply(np.concatenate([colour, a[..., None]], axis=2))
         cells.append(Cell(name, int(codes.get(name, 0)), x0, y0, rgba, front, hom.copy(), ft.matrix(t)))
     cells.sort(key=lambda c: (-c.depth, c.feature))

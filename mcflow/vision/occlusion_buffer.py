@@ -140,11 +140,6 @@ class SparseMask:
     def empty(self) -> bool:
         return self.width == 0
 
-    @property
-    def count(self) -> int:
-        """How many pixels are set."""
-        return int(np.unpackbits(self.bits, count=self.width * self.height).sum()) if self.width else 0
-
     def full(self, size: tuple[int, int]) -> np.ndarray:
         """The (H, W) bool mask of a ``size = (width, height)`` frame."""
         out = np.zeros((size[1], size[0]), bool)
@@ -285,8 +280,11 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
         r = polygon_mask(ft.contour(t, hom[t]), size)
         return r if r.sum() >= 16 else None
 
+    # frames near t, kept for re-texturing (which samples t +- _RETEXTURE_REACH) and read once per pass
+    raw = lru_cache(maxsize=2 * _RETEXTURE_REACH + 2)(lambda k: np.asarray(frames.get(k)))
+
     def read(t: int) -> np.ndarray:
-        img = np.asarray(frames.get(t))
+        img = raw(t)
         if img.shape[:2] != (size[1], size[0]):
             raise ValueError(f"frame {t} is {img.shape[1]}x{img.shape[0]}, the tracks {size[0]}x{size[1]}")
         return smooth(img)
@@ -317,8 +315,6 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
         front = {k: [] for k in names}
         held = {k: [] for k in names}
         behind = {k: [] for k in names}
-        raw = lru_cache(maxsize=2 * _RETEXTURE_REACH + 2)(lambda k: np.asarray(frames.get(k)))
-
         @lru_cache(maxsize=4 * _RETEXTURE_REACH + 4)
         def usable(k: str, u: int) -> np.ndarray:
             """Where frame u shows feature k itself: its region less its edge and what stood in front."""
