@@ -1,7 +1,10 @@
 """Benchmark: the background plate and the cell compositor at 1280x720 (issue 11).
 
-1. **Plate fill**: the ``background`` op on a synthetic ``crossing`` (2 features, panning camera) of
-   150, 300 and 600 frames, each in its own process (peak RSS from ``wait4``). The tracks are the
+1. **Plate fill**: the ``background`` op (two sweeps over the clip, a mosaic each) on a synthetic
+   ``crossing`` (2 features, panning camera) of 150 frames, played back and forth to 150, 300 and 600
+   frames so the features move as fast at every length; each length in its own process (peak RSS
+   from ``wait4``), its patches streamed into a store in a temporary folder. The frames are rendered
+   once into a raw file and read from it (a decoder's cost, not the scene's); the tracks are the
    scene's exact ones (ground truth), so only the fill is timed.
 2. **Composite per frame**: cutting the 2 cells out and rebuilding the frame over the plate with a
    cue layer of streaks (``cut_cells`` + ``composite_cells``: premultiplied integer "over" inside each
@@ -28,40 +31,67 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 W, H = 1280, 720
 
 
-def truth_tracks(scene):
-    """The scene's exact tracks as a TrackSet (contours: the frame-0 outlines)."""
+BASE = 150   # frames of the scene, played back and forth
+
+
+def pingpong(k: int) -> int:
+    """Frame ``k`` of the back-and-forth playback -> the scene's frame."""
+    k %= 2 * BASE - 2
+    return k if k < BASE else 2 * BASE - 2 - k
+
+
+def scene():
+    from mcflow.synth import make_scene
+
+    return make_scene("crossing", width=W, height=H, frames=BASE, camera="pan", seed=2)
+
+
+def truth_tracks(scene, order=None):
+    """The scene's exact tracks as a TrackSet (contours: the frame-0 outlines), its frames in ``order``."""
     from mcflow.vision.tracks import FeatureTrack, TrackSet
 
     tr = scene.truth
+    order = np.arange(scene.frames) if order is None else np.asarray(order)
+    n = len(order)
     feats = {}
     for name in tr.features:
-        n = scene.frames
         feats[name] = FeatureTrack(name=name, frame=0, contour_ref=np.asarray(scene.outlines[name], np.float32),
-                                   lcat=np.asarray(tr.lcat[name], np.float64), confidence=np.ones(n),
+                                   lcat=np.asarray(tr.lcat[name], np.float64)[order], confidence=np.ones(n),
                                    error=np.zeros(n), occluded=np.zeros(n, bool))
     return TrackSet(fps=scene.fps, width=scene.width, height=scene.height,
-                    homographies=np.asarray(tr.camera, np.float64), features=feats)
+                    homographies=np.asarray(tr.camera, np.float64)[order], features=feats)
 
 
-class Frames:
-    def __init__(self, scene):
-        self.scene = scene
-        self.info = {"width": scene.width, "height": scene.height}
+class RawFrames:
+    """The back-and-forth clip, read frame by frame from a raw file of the scene's frames."""
+
+    def __init__(self, path: str, frames: int):
+        self.path, self.n = path, frames
+        self.info = {"width": W, "height": H}
 
     def __len__(self):
-        return self.scene.frames
+        return self.n
 
-    def get(self, t):
-        return self.scene.frame(t)
+    def get(self, k):
+        return np.fromfile(self.path, np.uint8, count=H * W * 3, offset=pingpong(k) * H * W * 3).reshape(H, W, 3)
 
 
-def fill_once(frames: int) -> dict:
+def render_raw(path: str) -> None:
+    sc = scene()
+    with open(path, "wb") as f:
+        for t in range(BASE):
+            f.write(np.ascontiguousarray(sc.frame(t)).tobytes())
+
+
+def fill_once(frames: int, raw: str) -> dict:
     """One plate fill, in this process (run by the parent in a child)."""
-    from mcflow.nodes.background import background
-    from mcflow.synth import make_scene
+    import tempfile
 
-    scene = make_scene("crossing", width=W, height=H, frames=frames, camera="pan", seed=2)
-    tracks = truth_tracks(scene)
+    from mcflow.engine.store import Store
+    from mcflow.engine.worker import Checkpoints
+    from mcflow.nodes.background import background
+
+    tracks = truth_tracks(scene(), [pingpong(k) for k in range(frames)])
 
     class Bar:
         def update(self, n):
@@ -70,17 +100,20 @@ def fill_once(frames: int) -> dict:
         def close(self):
             pass
 
-    t0 = time.perf_counter()
-    plate = background(Frames(scene), tracks, margin=6, reach=60, progress=lambda n: Bar())
-    seconds = time.perf_counter() - t0
-    kept = sum(p.mask.size for p in plate.patches)
+    with tempfile.TemporaryDirectory() as tmp:
+        store = Store(Path(tmp) / "cache")
+        t0 = time.perf_counter()
+        plate = background(RawFrames(raw, frames), tracks, margin=6, reach=60, progress=lambda n: Bar(),
+                           checkpoint=Checkpoints(store, "bench"))
+        seconds = time.perf_counter() - t0
+        stored = sum(plate.sizes)
     return {"frames": frames, "seconds": seconds, "per_frame_ms": 1000 * seconds / frames,
-            "patch_px_per_frame": kept / frames}
+            "stored_kb_per_frame": stored / 1024 / frames}
 
 
-def child(frames: int) -> dict:
+def child(frames: int, raw: str) -> dict:
     """``fill_once`` in a fresh process, with its peak resident memory."""
-    cmd = [sys.executable, __file__, "--child", str(frames)]
+    cmd = [sys.executable, __file__, "--child", str(frames), "--raw", raw]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True)
     _, status, usage = os.wait4(proc.pid, 0)
     out = json.loads(proc.stdout.read())
@@ -149,16 +182,22 @@ def main() -> int:
     ap.add_argument("--frames", default="150,300,600")
     ap.add_argument("--out", default="bench/results/compose_speed.json")
     ap.add_argument("--child", type=int, default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--raw", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child is not None:
-        print(json.dumps(fill_once(args.child)))
+        print(json.dumps(fill_once(args.child, args.raw)))
         return 0
-    fills = [child(int(n)) for n in args.frames.split(",")]
-    print(f"plate fill, crossing {W}x{H}, 2 features, panning camera")
-    print(f"{'frames':>7} {'seconds':>8} {'ms/frame':>9} {'peak RSS MB':>12} {'hole px/frame':>14}")
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        raw = str(Path(tmp) / "frames.raw")
+        render_raw(raw)
+        fills = [child(int(n), raw) for n in args.frames.split(",")]
+    print(f"plate fill, crossing {W}x{H}, 2 features, panning camera, {BASE} frames played back and forth")
+    print(f"{'frames':>7} {'seconds':>8} {'ms/frame':>9} {'peak RSS MB':>12} {'stored KB/frame':>16}")
     for f in fills:
         print(f"{f['frames']:>7} {f['seconds']:>8.1f} {f['per_frame_ms']:>9.1f} {f['peak_rss_mb']:>12.0f} "
-              f"{f['patch_px_per_frame']:>14.0f}")
+              f"{f['stored_kb_per_frame']:>16.1f}")
     comp = composite_speed()
     print(f"\ncomposite per frame at {W}x{H}, 2 cells + cue layer ({comp['frames']} frames)")
     print(f"  cells (box-limited integer over): median {comp['cells_ms_median']:.1f} ms, max {comp['cells_ms_max']:.1f} ms")

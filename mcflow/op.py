@@ -103,8 +103,8 @@ class Style:
 
 
 class Checkpoint:
-    """Annotation: the engine injects a store of partial results (``get(name)``, ``put(name,
-    value)``) so a whole-clip op killed half-way resumes from its last finished part."""
+    """Annotation: the engine injects a store of partial results (``get(name)``, ``put(name, value)``)
+    so a whole-clip op killed half-way resumes; ``put_blob(bytes) -> digest`` keeps a part of its result."""
 
 
 class Code(str):

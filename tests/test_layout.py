@@ -92,7 +92,7 @@ def test_no_import_cycle_between_any_two_modules():
 
 # the bottom layer: imports nothing of mcflow but each other
 BOTTOM = {"mcflow.op", "mcflow.keyframes", "mcflow.hashing", "mcflow.log", "mcflow.reads", "mcflow.atomic",
-          "mcflow.resources", "mcflow.budget"}
+          "mcflow.resources", "mcflow.budget", "mcflow.blobs"}
 
 
 def layer_of(module: str) -> str:

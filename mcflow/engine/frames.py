@@ -14,20 +14,10 @@ import zlib
 from dataclasses import dataclass
 from typing import Any
 
+from ..blobs import active_store, read_blob, set_active_store
 from ..op import Frames
 
-_ACTIVE: list = []
-
-
-def set_active_store(store) -> None:
-    """Make ``store`` the one :class:`StoredFrames` read from in this process."""
-    _ACTIVE[:] = [store]
-
-
-def active_store():
-    if not _ACTIVE:
-        raise RuntimeError("no active mcflow store in this process")
-    return _ACTIVE[0]
+__all__ = ["StoredFrames", "active_store", "decode_frame", "encode_frame", "set_active_store"]
 
 
 _FRAME_MAGIC = b"MCFR1"
@@ -82,7 +72,7 @@ class StoredFrames(Frames):
         return self.digests[t]
 
     def get(self, t: int):
-        return decode_frame(active_store().get_blob(self.digests[t]))
+        return decode_frame(read_blob(self.digests[t]))
 
     def __mcflow_refs__(self) -> list[tuple[str, int]]:
         return list(zip(self.digests, self.sizes))

@@ -116,6 +116,11 @@ class Checkpoints:
         data = self.store.put_blob(encode(value))
         self.store.put_record(Record(self._key(name), data, "checkpoint"))
 
+    def put_blob(self, data: bytes) -> str:
+        """Keep ``data`` as a blob of the op's result (which lists it in ``__mcflow_refs__``, so the
+        cache keeps it with the result); return its digest."""
+        return self.store.put_blob(data)
+
     def clear(self) -> None:
         for name in self._names:
             self.store.drop_record(self._key(name))

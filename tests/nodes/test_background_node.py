@@ -35,14 +35,14 @@ def test_the_plate_of_a_tracked_clip_matches_the_clean_plate(tmp_path):
         err = np.abs(img.astype(np.int16) - scene.plate(t).astype(np.int16)).max(axis=2)
         errs.append(err[feat])
         # off the (grown) feature regions the frame is the source's, byte for byte
-        p = plate.patches[t]
+        p = plate.patch(t)
         box = np.zeros(feat.shape, bool)
         box[p.y0:p.y0 + p.mask.shape[0], p.x0:p.x0 + p.mask.shape[1]] = p.mask
         assert np.array_equal(img[~box], scene.frame(t)[~box])
     e = np.concatenate(errs)
     assert e.mean() <= 6.0 and np.percentile(e, 99) <= 30, (e.mean(), np.percentile(e, 99))
     # only the holes are kept: a small fraction of the frames' pixels
-    kept = sum(p.mask.size for p in plate.patches)
+    kept = sum(plate.patch(t).mask.size for t in range(30))
     assert kept < 0.2 * 30 * 240 * 136
     # frame identities name the patch: the same value hashes the same, another frame differently
     assert plate.frame_hash(9) == runner.value("background").frame_hash(9) != plate.frame_hash(10)
