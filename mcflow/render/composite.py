@@ -145,8 +145,11 @@ def premultiply(rgba: np.ndarray) -> np.ndarray:
     (H, W, 4) uint8
         Premultiplied RGBA.
     """
+    import cv2
+
     _check_layer(rgba, "rgba")
-    out = rgba.astype(np.uint16)
-    out[..., :3] *= out[..., 3:4]
-    _div255(out[..., :3])
-    return out.astype(np.uint8)
+    out = np.array(rgba, np.uint8, copy=True)
+    a = np.ascontiguousarray(rgba[..., 3])
+    # round(rgb * a / 255): never a tie (255 is odd), so the float product rounds as div255 would
+    out[..., :3] = cv2.multiply(np.ascontiguousarray(rgba[..., :3]), cv2.merge([a, a, a]), scale=1.0 / 255)
+    return out

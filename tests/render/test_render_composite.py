@@ -79,6 +79,16 @@ def test_premultiply_known_values():
     assert premultiply(px(200, 10, 99, 255)).tolist() == [[[200, 10, 99, 255]]]
 
 
+def test_premultiply_rounds_every_colour_and_alpha_to_nearest():
+    v = np.arange(256)
+    rgba = np.zeros((256, 256, 4), np.uint8)
+    rgba[..., :3] = v[:, None, None]
+    rgba[..., 3] = v[None, :]
+    exact = np.floor(v[:, None] * v[None, :] / 255.0 + 0.5).astype(np.uint8)   # never a tie: 255 is odd
+    out = premultiply(rgba)
+    assert all(np.array_equal(out[..., c], exact) for c in range(3)) and np.array_equal(out[..., 3], rgba[..., 3])
+
+
 def test_composite_rejects_bad_inputs():
     with pytest.raises(ValueError, match="layer must be"):
         over(np.zeros((4, 4, 3), np.uint8), np.zeros((4, 4, 3), np.uint8))
