@@ -9,7 +9,7 @@ object should lose few cue pixels; on ``davis_soccerball`` the share of cue pixe
 trunk and the pole (their mask: the ball's amodal disc, interpolated between the frames before and
 after each occlusion, minus its visible GT mask grown 3 px) is given with and without the buffer.
 
-    python bench/occlusion_clips.py [--clips a,b] [--out bench/results/occlusion_clips.json]
+    python bench/occlusion_clips.py [--clips a,b] [--out bench/results/occlusion_clips.json] [--cache DIR]
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ def soccer_occluders(clip: Path, shape: tuple[int, int]) -> np.ndarray:
     return out
 
 
-def run_clip(clip: Path) -> dict:
+def run_clip(clip: Path, cache: str | None = None) -> dict:
     from mcflow import spec
     from mcflow.engine.run import Runner
     from mcflow.engine.store import Store
@@ -86,7 +86,7 @@ def run_clip(clip: Path) -> dict:
         text = GRAPH.format(frames=json.dumps(str(clip / "frames")), fps=fps,
                             mask=json.dumps(str(clip / "masks" / f"{f0:05d}.png")), frame=f0)
         g = spec.parse_graph(text, file="occ.yaml", path=Path(tmp) / "occ.yaml", ops=all_ops())
-        runner = Runner(g, Store(Path(tmp) / "cache"))
+        runner = Runner(g, Store(Path(cache) / clip.name if cache else Path(tmp) / "cache"))
         t0 = time.perf_counter()
         report = runner.run(["render", "plain"])
         wall = time.perf_counter() - t0
@@ -117,11 +117,12 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--clips", default=None, help="comma-separated clip names (default: every clip)")
     ap.add_argument("--out", default="bench/results/occlusion_clips.json")
+    ap.add_argument("--cache", default=None, help="keep each clip's store under this folder (reruns reuse the tracking)")
     args = ap.parse_args()
     names = args.clips.split(",") if args.clips else sorted(p.name for p in DATA.iterdir() if (p / "meta.json").exists())
     rows, results = [], []
     for name in names:
-        r = run_clip(DATA / name)
+        r = run_clip(DATA / name, args.cache)
         results.append(r)
         rows.append([name, str(r["frames"]), str(r["cue_px"]), tb.fmt(100 * r["hidden_share"]),
                      tb.fmt(100 * r["on_occluders_without"]) if "on_occluders_without" in r else "-",

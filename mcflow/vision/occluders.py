@@ -126,17 +126,9 @@ def occluder_template(frame: np.ndarray, plate: np.ndarray, region: np.ndarray, 
                            tolerance=tolerance, steps=reach)
     if straddled is not None:
         # Beyond the edges of the feature's path nothing moved on the far side of the occluder, yet
-        # it is still in front there (where a streak along the edge of the path is drawn): grow
-        # on by colour alone, but across the motion only (within the template's extent along it),
-        # and at least `band` px all round.
-        grown = grow_by_colour(grown, f, allowed, tolerance=tolerance, steps=band)
-        if direction is not None and float(np.hypot(*direction)) > 1e-9:
-            d = np.asarray(direction, np.float64) / float(np.hypot(*direction))
-            hh, ww = grown.shape
-            along = np.arange(ww)[None, :] * d[0] + np.arange(hh)[:, None] * d[1]
-            lo, hi = along[grown].min() - 1.0, along[grown].max() + 1.0
-            grown = grow_by_colour(grown, f, allowed & (along >= lo) & (along <= hi), tolerance=tolerance,
-                                   steps=reach)
+        # it is still in front there (where a streak beside the path is drawn, over the top of an
+        # arc): grow on by colour alone, over what never changed, `reach` px at most.
+        grown = grow_by_colour(grown, f, allowed, tolerance=tolerance, steps=reach)
     out[box.slice] = grown
     return out
 

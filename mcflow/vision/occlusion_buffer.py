@@ -3,7 +3,8 @@
 Templates (:mod:`mcflow.vision.occluders`) are accumulated over time, each pixel with its colour,
 in the compensated (world) coordinates of the camera; a pixel is forgotten when the colour now seen
 there differs from the stored one by more than the tolerance (the occluder moved, or a feature now
-passes in front of it). The buffer at frame t says where, along the path the feature took,
+passes in front of it). The whole clip is at hand, so time runs both ways: forwards from where a
+template was found, and backwards from it (a static occluder was there before it was found). The buffer at frame t says where, along the path the feature took,
 something lies in front of it: its cues are hidden there.
 """
 
@@ -15,7 +16,8 @@ from functools import lru_cache
 import cv2
 import numpy as np
 
-from .occluders import Box, colour_distance, occluder_template, smooth, stays_put
+from .occluders import _BLUR, Box, colour_distance, occluder_template, smooth, stays_put
+from .plate import backwards
 from .retexture import retexture
 
 _MOVED_ON = 0.3      # a template is judged against frames where the feature has moved this share of its radius
@@ -168,8 +170,12 @@ class OcclusionSet:
         masks = self.buffer.get(name)
         if masks is None or not 0 <= t < len(masks) or masks[t].empty:
             return None
-        # one px more: the occluder's own anti-aliased edge, which mixes with what is behind it
-        return cv2.dilate(masks[t].full((self.width, self.height)).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+        # grown by the occluder's own anti-aliased edge (1 px, which mixes with what is behind it)
+        # and the reach of the blur colours are compared after (a template stops that short of an
+        # edge against a dark background)
+        r = 1 + int(np.ceil(_BLUR))
+        disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+        return cv2.dilate(masks[t].full((self.width, self.height)).astype(np.uint8), disc) > 0
 
     def in_front(self, name: str, t: int) -> np.ndarray:
         """(H, W) bool: the occluding pixels in front of feature ``name`` at frame ``t``."""
@@ -244,13 +250,14 @@ def _partner(centres: np.ndarray, t: int, distance: float) -> list[int]:
 def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int = 1, progress=None) -> OcclusionSet:
     """Templates and buffers of every tracked feature over a clip.
 
-    Three passes over the frames. The first finds, on the world canvas, where anything ever moved
+    Four passes over the frames. The first finds, on the world canvas, where anything ever moved
     (:func:`changed`): nothing there is a static occluder. The second finds each frame's candidate
     templates (:func:`occluder_template`). The third keeps the parts of them that stay put while
     the feature moves on (:func:`stays_put`, against the nearest frames before and after where
     the feature has moved :data:`_MOVED_ON` of its radius), re-textures them with the feature's own
     colours from the neighbouring frames where it shows there (:func:`mcflow.vision.retexture.retexture`)
-    and runs the buffers.
+    and runs the buffers forwards; the fourth runs them backwards, from the end (a static occluder
+    was in front before it was found as well as after): a frame's buffer is both.
 
     Parameters
     ----------
@@ -289,7 +296,7 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
             raise ValueError(f"frame {t} is {img.shape[1]}x{img.shape[0]}, the tracks {size[0]}x{size[1]}")
         return smooth(img)
 
-    bar = progress(3 * n) if progress is not None else None
+    bar = progress(4 * n) if progress is not None else None
     try:
         moved = changed(frames, canvas, tolerance=tolerance, read=read, progress=bar)
         cands = {k: [] for k in names}
@@ -341,6 +348,18 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
                 behind[k].append(retexture(t, tmpl, raw(t), tracks.features[k], hom, raw,
                                            lambda u, k=k: usable(k, u), reach=_RETEXTURE_REACH)
                                  if tmpl.any() else np.zeros((0, 3), np.uint8))
+            if bar is not None:
+                bar.update(1)
+        # A static occluder stood where it was found before it was found, too: a second buffer,
+        # run from the end, remembers each template back to the frames whose colour still shows it
+        # (a streak drawn beside the feature reaches a post before the feature itself does).
+        buffers = {k: OcclusionBuffer(canvas, tolerance=tolerance) for k in names}
+        for t, img in backwards(raw, n):
+            f = smooth(img)
+            for k in names:
+                back = buffers[k].update(t, f, front[k][t].full(size))
+                if back.any():
+                    held[k][t] = SparseMask.of(held[k][t].full(size) | back)
             if bar is not None:
                 bar.update(1)
     finally:

@@ -30,10 +30,12 @@ nodes:
 
 
 @pytest.mark.slow
-# (seed, share of the post's cue pixels still drawn at most). Seed 4 passes behind the post squarely:
-# a pixel or so is left, where the ball first touches the post. Seed 7 falls along the post's edge, grazing it (the ball is never seen on its far
-# side, so nothing there proves the post is in front): about a sixth is left. Issue 11 asks for none.
-@pytest.mark.parametrize("seed, left", [(4, 0.005), (7, 0.2)])
+# (seed, cue pixels left on the post at most). Seed 4 passes behind the post squarely; seed 7
+# slowly, its streaks (beside it, over the top of its arc) reaching the post before the ball does;
+# seed 2 leaves it low down. Seed 11 bounces on the floor while leaving it: the post's foot was never
+# inside the ball's region with motion seen on its far side, and ghost lines of that bounce cross it
+# in 3 frames (29 px); issue 11 asks for none.
+@pytest.mark.parametrize("seed, left", [(2, 0), (4, 0), (7, 0), (11, 30)])
 def test_cues_pass_behind_a_post_the_ball_passed_behind(tmp_path, seed, left):
     g = spec.parse_graph(GRAPH.format(seed=seed), file="g.yaml", path=tmp_path / "g.yaml", ops=all_ops())
     runner = Runner(g, Store(tmp_path / "cache"))
@@ -55,9 +57,16 @@ def test_cues_pass_behind_a_post_the_ball_passed_behind(tmp_path, seed, left):
     print(f"seed {seed}: cue px on the post {covered_before} without the buffer, {inside} with it; "
           f"post changed in {changed_frames} frames; cues on both sides in {both_sides}")
     assert covered_before > 500, "without the buffer the cues would cover the post"
-    assert inside <= left * covered_before, f"{inside} cue pixels on the post ({covered_before} without the buffer)"
-    assert changed_frames <= 0.1 * scene.frames, f"the post changed in {changed_frames} frames"
+    assert inside <= left, f"{inside} cue pixels on the post ({covered_before} without the buffer)"
+    assert changed_frames <= (3 if left else 0), f"the post changed in {changed_frames} frames"
     assert both_sides >= 3, f"cues on both sides of the post in only {both_sides} frames"
+    # the post was in front before the first frame that found it: the buffer, run from the end too,
+    # already holds it there
+    occ = runner.value("occlusion")
+    first = next(t for t in range(scene.frames) if occ.in_front("ball", t).any())
+    assert first > 0
+    held = occ.hidden("ball", first - 1)
+    assert held is not None and (held & scene.occluder_mask(first - 1)).sum() >= 0.5 * occ.in_front("ball", first).sum()
 
 
 @pytest.mark.slow
