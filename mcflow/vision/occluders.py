@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-_BLUR = 1.0          # px, sigma of the blur before colours are compared
+BLUR = 1.0          # px, sigma of the blur before colours are compared
 _MIN_SPECK = 0.004   # seed components smaller than this share of the region (and 4 px) are dropped
 # Besides the motion, the directions a template pixel may have motion seen on both sides along (at
 # a bounce the motion of the frames around is no direction at all).
@@ -32,8 +32,8 @@ _AXES = (np.array([1.0, 0.0]), np.array([0.0, 1.0]), np.array([1.0, 1.0]), np.ar
 
 
 def smooth(image: np.ndarray) -> np.ndarray:
-    """The image as float32, blurred by :data:`_BLUR` (what colours are compared on)."""
-    return cv2.GaussianBlur(np.asarray(image), (0, 0), _BLUR).astype(np.float32)
+    """The image as float32, blurred by :data:`BLUR` (what colours are compared on)."""
+    return cv2.GaussianBlur(np.asarray(image), (0, 0), BLUR).astype(np.float32)
 
 
 def colour_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -16,7 +16,7 @@ from functools import lru_cache
 import cv2
 import numpy as np
 
-from .occluders import _BLUR, Box, colour_distance, occluder_template, smooth, stays_put
+from .occluders import BLUR, Box, colour_distance, occluder_template, smooth, stays_put
 from .plate import backwards
 from .retexture import retexture
 
@@ -173,7 +173,7 @@ class OcclusionSet:
         # grown by the occluder's own anti-aliased edge (1 px, which mixes with what is behind it)
         # and the reach of the blur colours are compared after (a template stops that short of an
         # edge against a dark background)
-        r = 1 + int(np.ceil(_BLUR))
+        r = 1 + int(np.ceil(BLUR))
         disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
         return cv2.dilate(masks[t].full((self.width, self.height)).astype(np.uint8), disc) > 0
 
