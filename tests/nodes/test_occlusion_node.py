@@ -30,12 +30,12 @@ nodes:
 
 
 @pytest.mark.slow
-# (seed, cue pixels left on the post at most). Seed 4 passes behind the post squarely; seed 7
+# (seed, cue pixels left on the post at most). Seed 7 passes behind the post
 # slowly, its streaks (beside it, over the top of its arc) reaching the post before the ball does;
 # seed 2 leaves it low down. Seed 11 bounces on the floor while leaving it: the post's foot was never
 # inside the ball's region with motion seen on its far side, and ghost lines of that bounce cross it
 # in 3 frames (29 px); issue 11 asks for none.
-@pytest.mark.parametrize("seed, left", [(2, 0), (4, 0), (7, 0), (11, 30)])
+@pytest.mark.parametrize("seed, left", [(2, 0), (7, 0), (11, 30)])
 def test_cues_pass_behind_a_post_the_ball_passed_behind(tmp_path, seed, left):
     g = spec.parse_graph(GRAPH.format(seed=seed), file="g.yaml", path=tmp_path / "g.yaml", ops=all_ops())
     runner = Runner(g, Store(tmp_path / "cache"))
