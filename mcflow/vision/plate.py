@@ -127,8 +127,8 @@ def _shift(x: float, y: float) -> np.ndarray:
 class Mosaic:
     """The world as the frames swept so far showed it: per world pixel a colour and the frame index."""
 
-    def __init__(self, world: np.ndarray, frame_size: tuple[int, int]):
-        """``world`` = (x0, y0, x1, y1) in reference pixels; ``frame_size`` = (w, h) of a frame."""
+    def __init__(self, world: tuple[float, float, float, float]):
+        """``world`` = (x0, y0, x1, y1): the extent in reference pixels."""
         x0, y0, x1, y1 = (float(v) for v in world)
         area = max((x1 - x0) * (y1 - y0), 1.0)
         self.scale = float(min(2.0, np.sqrt(MAX_MOSAIC_PX / area)))
@@ -137,7 +137,6 @@ class Mosaic:
         self.C = np.array([[s, 0, -s * x0], [0, s, -s * y0], [0, 0, 1.0]])
         self.rgb = np.zeros((self.size[1], self.size[0], 4), np.uint8)   # RGB + a pad byte: one word a pixel
         self.when = np.full((self.size[1], self.size[0]), -1.0, np.float32)
-        self.frame_size = frame_size
 
     def look(self, t: int, hom_t: np.ndarray, box) -> tuple[np.ndarray, np.ndarray]:
         """What the mosaic holds behind ``box`` of frame ``t``: (h, w, 3) colour and (h, w) age in
@@ -220,18 +219,16 @@ def fill_plates(get: Callable[[int], np.ndarray], n: int, homographies: np.ndarr
     reach = min(n if reach is None else int(reach), int(NONE) - 1)
     tick = progress or (lambda k: None)
     holes = [_box(hole_of(features_at(t), margin)) for t in range(n)]
-    first = np.asarray(get(0)) if n else None
     if not any(b is not None for b in holes):
         for t in range(n - 1, -1, -1):
             tick(2)
             yield t, EMPTY
         return
-    h, w = first.shape[:2]
     world = _world(hom, holes)
     with tempfile.TemporaryDirectory(prefix="mcflow-plate-") as tmp:
-        past = Mosaic(world, (w, h))
+        past = Mosaic(world)
         for t in range(n):                       # forward: what the frames before t showed
-            frame = first if t == 0 else np.asarray(get(t))
+            frame = np.asarray(get(t))
             hole = hole_of(features_at(t), margin)
             if holes[t] is not None:
                 x0, y0, x1, y1 = holes[t]
@@ -241,8 +238,8 @@ def fill_plates(get: Callable[[int], np.ndarray], n: int, homographies: np.ndarr
                     f.write(zlib.compress(rgb[sel].tobytes() + age[sel].tobytes(), 1))
             past.add(t, frame, hom[t], usable_of(hole))
             tick(1)
-        del past, first
-        future = Mosaic(world, (w, h))
+        del past
+        future = Mosaic(world)
         for t, frame in backwards(get, n):       # backward: the frames after t, then choose
             hole = hole_of(features_at(t), margin)
             patch = EMPTY
