@@ -4,8 +4,9 @@ Templates (:mod:`mcflow.vision.occluders`) are accumulated over time, each pixel
 in the compensated (world) coordinates of the camera; a pixel is forgotten when the colour now seen
 there differs from the stored one by more than the tolerance (the occluder moved, or a feature now
 passes in front of it). The whole clip is at hand, so time runs both ways: forwards from where a
-template was found, and backwards from it (a static occluder was there before it was found). The buffer at frame t says where, along the path the feature took,
-something lies in front of it: its cues are hidden there.
+template was found, and backwards from it (a static occluder was there before it was found). The
+buffer at frame t says where, along the path the feature took, something lies in front of it: its
+cues are hidden there.
 """
 
 from __future__ import annotations
