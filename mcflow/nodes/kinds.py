@@ -61,3 +61,10 @@ class Occlusion(Kind):
     :class:`mcflow.vision.occlusion_buffer.OcclusionSet`)."""
 
     label = "occlusion buffer"
+
+
+class Collisions(Kind):
+    """Each feature's collisions: instant, point, plane normal, impact parameter (``collisions``:
+    :class:`mcflow.vision.collisions.CollisionSet`)."""
+
+    label = "collisions"
