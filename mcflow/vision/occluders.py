@@ -10,8 +10,10 @@ over pixels of the same colour as their accepted neighbours (and, inside the reg
 plate): a post or a trunk found across the feature's middle is followed out to the edges of the
 feature's path, where the streaks are drawn. Finally only what stays put in the world while the
 feature moves on is kept (:func:`stays_put`): a gap in an articulated feature, or background in a
-region that lags its feature, moves along with it. The buffer that remembers the templates over
-time is :mod:`mcflow.vision.occlusion_buffer`.
+region that lags its feature, moves along with it. Where nothing moved on an occluder's far side
+(the feature bounces by a post's foot), no seed is found there, but what is already known of the
+occluder is followed on by colour into the region (:func:`extend`). The buffer that remembers the
+templates over time is :mod:`mcflow.vision.occlusion_buffer`.
 
 Colours are compared after a small blur (sensor noise and JPEG blocks), as the largest channel
 difference in 8-bit levels.
@@ -130,6 +132,52 @@ def occluder_template(frame: np.ndarray, plate: np.ndarray, region: np.ndarray, 
         # arc): grow on by colour alone, over what never changed, `reach` px at most.
         grown = grow_by_colour(grown, f, allowed, tolerance=tolerance, steps=reach)
     out[box.slice] = grown
+    return out
+
+
+def extend(held: np.ndarray, frame: np.ndarray, plate: np.ndarray, region: np.ndarray, *,
+           tolerance: float = 20.0, band: int = 4, seen: np.ndarray | None = None,
+           min_visible: float = 0.1) -> np.ndarray:
+    """The further pixels of an occluder already known to stand in front of a feature that the
+    feature's region covers at frame t, where :func:`occluder_template` finds no seed (nothing
+    moved on their far side: the ball bounces on the floor by a post's foot as it leaves it).
+
+    ``held`` (frame-t pixels: the occlusion buffer, from other frames' templates) grows by colour,
+    as a template grows from its seed, over the pixels that look like the plate inside the region
+    and never changed (``seen``), and beyond the region as far as a template reaches; only the
+    grown parts that reach into the region are kept. Arguments as in :func:`occluder_template`.
+
+    Returns
+    -------
+    (H, W) bool: the new pixels (none of ``held``'s).
+    """
+    region = np.asarray(region, bool)
+    out = np.zeros(region.shape, bool)
+    area = int(region.sum())
+    if area < 16 or not np.any(held):
+        return out
+    radius = float(np.sqrt(area / np.pi))
+    reach = int(np.ceil(0.5 * radius + band))
+    box = Box.around(region, 2 * reach + 2)
+    seed = np.asarray(held, bool)[box.slice]
+    if not seed.any():
+        return out
+    f = frame[box.slice] if frame.dtype == np.float32 else smooth(frame[box.slice])
+    p = plate[box.slice] if plate.dtype == np.float32 else smooth(plate[box.slice])
+    reg = region[box.slice]
+    like_plate = colour_distance(f, p) <= tolerance
+    if (reg & ~like_plate).sum() < min_visible * area:
+        return out
+    free = np.ones(reg.shape, bool) if seen is None else ~np.asarray(seen, bool)[box.slice]
+    near = cv2.distanceTransform((~reg).astype(np.uint8), cv2.DIST_L2, 5) <= reach
+    grown = grow_by_colour(seed, f, (like_plate | ~reg) & free & near, tolerance=tolerance,
+                           steps=int(np.ceil(2 * radius)) + reach) & ~seed
+    n, labels = cv2.connectedComponents(grown.astype(np.uint8), connectivity=8)
+    if n > 1:
+        into = np.zeros(n, bool)
+        into[np.unique(labels[grown & reg])] = True
+        into[0] = False
+        out[box.slice] = into[labels]
     return out
 
 

@@ -17,7 +17,7 @@ from functools import lru_cache
 import cv2
 import numpy as np
 
-from .occluders import BLUR, Box, colour_distance, occluder_template, smooth, stays_put
+from .occluders import BLUR, Box, colour_distance, extend, occluder_template, smooth, stays_put
 from .plate import backwards
 from .retexture import retexture
 
@@ -166,8 +166,9 @@ class OcclusionSet:
     buffer: dict         # name -> tuple of SparseMask, one per frame
     behind: dict = None  # name -> tuple of (n, 3) uint8 arrays, one per frame
 
-    def hidden(self, name: str, t: int) -> np.ndarray | None:
-        """(H, W) bool: where the cues of feature ``name`` at frame ``t`` are hidden (None: nowhere)."""
+    def hidden(self, name: str, t: int, more: np.ndarray | None = None) -> np.ndarray | None:
+        """(H, W) bool: where the cues of feature ``name`` at frame ``t`` are hidden (None: nowhere),
+        the buffer with ``more`` occluding pixels where given ((H, W) bool)."""
         masks = self.buffer.get(name)
         if masks is None or not 0 <= t < len(masks) or masks[t].empty:
             return None
@@ -176,7 +177,8 @@ class OcclusionSet:
         # edge against a dark background)
         r = 1 + int(np.ceil(BLUR))
         disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
-        return cv2.dilate(masks[t].full((self.width, self.height)).astype(np.uint8), disc) > 0
+        held = masks[t].full((self.width, self.height))
+        return cv2.dilate((held if more is None else held | more).astype(np.uint8), disc) > 0
 
     def in_front(self, name: str, t: int) -> np.ndarray:
         """(H, W) bool: the occluding pixels in front of feature ``name`` at frame ``t``."""
@@ -258,7 +260,9 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
     the feature has moved :data:`_MOVED_ON` of its radius), re-textures them with the feature's own
     colours from the neighbouring frames where it shows there (:func:`mcflow.vision.retexture.retexture`)
     and runs the buffers forwards; the fourth runs them backwards, from the end (a static occluder
-    was in front before it was found as well as after): a frame's buffer is both.
+    was in front before it was found as well as after): a frame's buffer is both. In both, where
+    the feature's region covers more of an occluder its buffer holds than the frame's template
+    found (nothing moved beyond it there), the template follows the occluder on (:func:`extend`).
 
     Parameters
     ----------
@@ -332,6 +336,26 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
             inner = cv2.erode(region.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
             return inner & ~cands[k][u].full(size)
 
+        @lru_cache(maxsize=2)
+        def plate_and_seen(t: int) -> tuple[np.ndarray, np.ndarray]:
+            return smooth(np.asarray(plates.get(t))), canvas.view(t, moved)
+
+        def further(k: str, t: int, f: np.ndarray, now: np.ndarray, known: np.ndarray) -> np.ndarray:
+            """What more of the occluders the buffer holds (``now``) feature k's region covers at t
+            (:func:`extend`), less what is ``known`` already; added to the buffer."""
+            region = region_at(k, t)
+            if region is None or not now.any():
+                return np.zeros(now.shape, bool)
+            p, seen = plate_and_seen(t)
+            more = extend(now, f, p, region, tolerance=tolerance, band=band, seen=seen) & ~known
+            if more.any():
+                buffers[k].update(t, f, more)
+            return more
+
+        def texture(k: str, t: int, tmpl: np.ndarray) -> np.ndarray:
+            return (retexture(t, tmpl, raw(t), tracks.features[k], hom, raw, lambda u: usable(k, u),
+                              reach=_RETEXTURE_REACH) if tmpl.any() else np.zeros((0, 3), np.uint8))
+
         for t in range(n):
             f = read(t)
             for k in names:
@@ -344,11 +368,11 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
                         along = inv[u] @ ft.matrix(u) @ np.linalg.inv(ft.matrix(t)) @ hom[t]
                         keep |= stays_put(tmpl, cands[k][u].full(size), world, along)
                     tmpl = keep
+                now = buffers[k].update(t, f, tmpl)
+                tmpl |= further(k, t, f, now, tmpl)
                 front[k].append(SparseMask.of(tmpl))
-                held[k].append(SparseMask.of(buffers[k].update(t, f, tmpl)))
-                behind[k].append(retexture(t, tmpl, raw(t), tracks.features[k], hom, raw,
-                                           lambda u, k=k: usable(k, u), reach=_RETEXTURE_REACH)
-                                 if tmpl.any() else np.zeros((0, 3), np.uint8))
+                held[k].append(SparseMask.of(now | tmpl))
+                behind[k].append(texture(k, t, tmpl))
             if bar is not None:
                 bar.update(1)
         # A static occluder stood where it was found before it was found, too: a second buffer,
@@ -358,7 +382,13 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
         for t, img in backwards(raw, n):
             f = smooth(img)
             for k in names:
-                back = buffers[k].update(t, f, front[k][t].full(size))
+                tmpl = front[k][t].full(size)
+                back = buffers[k].update(t, f, tmpl)
+                more = further(k, t, f, back, tmpl | held[k][t].full(size))
+                if more.any():
+                    front[k][t] = SparseMask.of(tmpl | more)
+                    behind[k][t] = texture(k, t, tmpl | more)
+                    back |= more
                 if back.any():
                     held[k][t] = SparseMask.of(held[k][t].full(size) | back)
             if bar is not None:

@@ -30,13 +30,11 @@ nodes:
 
 
 @pytest.mark.slow
-# (seed, cue pixels left on the post at most). Seed 7 passes behind the post
-# slowly, its streaks (beside it, over the top of its arc) reaching the post before the ball does;
-# seed 2 leaves it low down. Seed 11 bounces on the floor while leaving it: the post's foot was never
-# inside the ball's region with motion seen on its far side, and ghost lines of that bounce cross it
-# in 3 frames (29 px); issue 11 asks for none.
-@pytest.mark.parametrize("seed, left", [(2, 0), (7, 0), (11, 30)])
-def test_cues_pass_behind_a_post_the_ball_passed_behind(tmp_path, seed, left):
+# Seed 7 passes behind the post slowly, its streaks (beside it, over the top of its arc) reaching the
+# post before the ball does; seed 2 leaves it low down; seed 11 bounces on the floor by the post's
+# foot as it leaves it (nothing moved beyond the foot: the buffer's post is followed down it).
+@pytest.mark.parametrize("seed", [2, 7, 11])
+def test_cues_pass_behind_a_post_the_ball_passed_behind(tmp_path, seed):
     g = spec.parse_graph(GRAPH.format(seed=seed), file="g.yaml", path=tmp_path / "g.yaml", ops=all_ops())
     runner = Runner(g, Store(tmp_path / "cache"))
     runner.run(["composite", "plain"])
@@ -57,8 +55,8 @@ def test_cues_pass_behind_a_post_the_ball_passed_behind(tmp_path, seed, left):
     print(f"seed {seed}: cue px on the post {covered_before} without the buffer, {inside} with it; "
           f"post changed in {changed_frames} frames; cues on both sides in {both_sides}")
     assert covered_before > 500, "without the buffer the cues would cover the post"
-    assert inside <= left, f"{inside} cue pixels on the post ({covered_before} without the buffer)"
-    assert changed_frames <= (3 if left else 0), f"the post changed in {changed_frames} frames"
+    assert inside == 0, f"{inside} cue pixels on the post ({covered_before} without the buffer)"
+    assert changed_frames == 0, f"the post changed in {changed_frames} frames"
     assert both_sides >= 3, f"cues on both sides of the post in only {both_sides} frames"
     # the post was in front before the first frame that found it: the buffer, run from the end too,
     # already holds it there

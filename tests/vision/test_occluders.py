@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from mcflow.vision.occlusion_buffer import Canvas, OcclusionBuffer, SparseMask
-from mcflow.vision.occluders import between, grow_by_colour, occluder_template, smooth, stays_put
+from mcflow.vision.occluders import between, extend, grow_by_colour, occluder_template, smooth, stays_put
 
 H, W = 120, 200
 POST = np.s_[:, 96:108]          # a vertical post, 12 px wide
@@ -96,6 +96,33 @@ def test_a_pixel_is_between_what_moved_when_it_moved_on_both_sides():
     assert got[10, 15] and not got[10, 39]       # nothing lies beyond x = 39 (the picture ends)
     assert not between(mask, seen, right, 10).any()   # 15 is 6 px from one side, 15 from the other
     assert not between(mask, seen, np.array([0.0, 0.0]), 30).any()
+
+
+def test_a_known_occluder_is_followed_where_the_region_covers_more_of_it():
+    """The ball bounces by the post's foot as it leaves it: nothing moved beyond the foot, so no
+    template seed is there, but the post above it is known (the buffer) and the region covers more
+    of it: that much more is in front too, and nothing else."""
+    plate = _world()
+    ball = _disc(114, 96, 16)                # the ball's left part behind the post's foot
+    frame = _frame_with_ball(plate, ball)
+    seen = np.zeros((H, W), bool)
+    for cy in range(10, 100, 4):            # it came down the right of the post, never left of it
+        seen |= _disc(114, cy, 16)
+    seen[POST] = False                       # the post itself never changed
+    held = np.zeros((H, W), bool)
+    held[20:84, 97:107] = True               # what earlier frames found of the post, down to the region
+    assert not occluder_template(frame, plate, ball, tolerance=20, band=1, seen=seen).any()
+    more = extend(held, frame, plate, ball, tolerance=20, band=1, seen=seen)
+    post, inner = np.zeros((H, W), bool), np.zeros((H, W), bool)
+    post[POST], inner[INNER] = True, True
+    assert more[ball & inner & ~held].all()
+    assert not (more & held).any() and not more[~post].any()
+    # nothing known nearby, or nothing of it under the region: nothing more
+    far = np.zeros((H, W), bool)
+    far[:10, 10:20] = True
+    assert not extend(far, frame, plate, ball, tolerance=20, band=1, seen=seen).any()
+    off = _disc(150, 96, 16)
+    assert not extend(held, _frame_with_ball(plate, off), plate, off, tolerance=20, band=1, seen=seen).any()
 
 
 def test_growth_follows_colour_and_takes_what_it_is_allowed():
