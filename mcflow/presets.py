@@ -58,7 +58,7 @@ RANGES: dict[str, dict[str, tuple]] = {
         "w": (1.0, 200.0),            # px; the overlap lattice cuts each disc into max(8, w) lines
         "lower_bound": (-1e6, 1e6),
     },
-    "deform": {                       # read by the deformation stage (Sec. 4.2), still to land
+    "deform": {                       # read by the cell compositor's warp meshes (Sec. 4.2)
         "squash": (0.0, 10.0),
         "v_min": (0.0, 1000.0),       # px/frame
         "v_max": (0.0, 1000.0),       # px/frame

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .presets import load_style, preset_names
+from .presets import preset_names
 from .resources import data_dir
 
 THUMB_SIZE = (320, 180)   # a crop of the demo's 640x360 frame around the ball and its recent path
@@ -27,11 +27,6 @@ def describe(name: str) -> str:
     return text.split(":", 1)[1].strip() if text.startswith(f"{name}:") else text
 
 
-def renders_augmentation(name: str) -> bool:
-    """Whether a preset draws only augmentation cues (deformation presets need the deformation stage)."""
-    return load_style(name).get("deform", {}).get("mode", "none") == "none"
-
-
 def thumbnails(out_dir: str | Path, *, store=None, names: list[str] | None = None, frame: int = THUMB_FRAME,
                quiet: bool = True) -> list[Path]:
     """Render frame ``frame`` of the demo graph with each preset; write a 320x180 crop around the
@@ -50,7 +45,7 @@ def thumbnails(out_dir: str | Path, *, store=None, names: list[str] | None = Non
 
     out = Path(out_dir)
     store = store if store is not None else Store()
-    chosen = names or [n for n in preset_names() if renders_augmentation(n)]
+    chosen = names or preset_names()
     # never over a picture of the user's: only new files, or thumbnails mcflow made before
     check_outputs([Place((out / f"{n}.png").absolute(), f"the thumbnail {n}.png", folder=False) for n in chosen],
                   [], cache=store.root, wrote=store.wrote)

@@ -1,4 +1,4 @@
-# inertia: points overshoot in the direction of acceleration (Eq. 9 with acceleration, added).
+# inertia: the feature's points run on as it slows and lag as it speeds up (Eq. 9 with each point's acceleration).
 base: streaks
 deform:
   mode: inertia

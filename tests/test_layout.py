@@ -186,7 +186,7 @@ def test_modules_stay_under_400_lines():
 
 def test_each_equation_of_the_paper_has_one_home():
     """`Eq. (N):` opens the docstring of the one function that implements equation N (a newcomer's
-    grep finds it); Eqs. (4)-(9), deformation, get theirs when they land."""
+    grep finds it)."""
     homes: dict[int, list[str]] = {}
     for m, path in MODULES.items():
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
@@ -195,7 +195,7 @@ def test_each_equation_of_the_paper_has_one_home():
                 if doc.startswith("Eq. ("):
                     n = int(doc[len("Eq. ("):doc.index(")")])
                     homes.setdefault(n, []).append(f"{m}.{node.name}")
-    for n in (1, 2, 3):
+    for n in range(1, 10):
         assert len(homes.get(n, [])) == 1, (n, homes.get(n))
     assert all(len(v) == 1 for v in homes.values()), homes
 

@@ -116,7 +116,7 @@ class SelectStyle:
 
 @dataclass(frozen=True)
 class DeformStyle:
-    """``deform``: deformation cues (paper Sec. 4.2; drawn once issue 12 lands)."""
+    """``deform``: deformation cues (paper Sec. 4.2), drawn by the cell compositor on warp meshes."""
 
     mode: str            # none | squash | drag | inertia
     squash: float        # K of Eq. (6-7)

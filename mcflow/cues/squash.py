@@ -13,7 +13,7 @@ from .deform_basis import CollisionBasis, CurveBasis
 
 
 def stretch_factor(speed: float, strength: float, v_min: float, v_max: float) -> float:
-    """Eq. (6-7): the stretch ``k`` from the centroid speed (px/frame).
+    """Eq. (7): the stretch ``k`` from the centroid speed (px/frame).
 
     ``v`` is 0 below ``v_min``, 1 at and above ``v_max`` and linear between. The printed
     ``k = 1 + (K/2)(1 - cos(pi (v^2 + 1) / 2))`` gives ``1 + K/2`` at ``v = 0`` (a stretch at rest,
@@ -27,11 +27,16 @@ def stretch_factor(speed: float, strength: float, v_min: float, v_max: float) ->
     return 1.0 + 0.5 * float(strength) * (1.0 - np.cos(np.pi * v))
 
 
+def stretch_matrix(k: float) -> np.ndarray:
+    """Eq. (6): ``A = diag(k, 1/k)``, the area-preserving differential scale of squash and stretch."""
+    return np.diag([float(k), 1.0 / float(k)])
+
+
 def squash_stretch(points: np.ndarray, basis: CurveBasis, k: float) -> np.ndarray:
-    """Eq. (5-6): ``y = C(A C^-1(x))`` with ``A = diag(k, 1/k)``: stretched by ``k`` along the
-    path and squashed by ``1/k`` across it (area kept), about the centroid, bent along the arc."""
+    """Eq. (5): ``y = C(A C^-1(x))`` with ``A`` of Eq. (6): stretched by ``k`` along the path and
+    squashed by ``1/k`` across it (area kept), about the centroid, bent along the arc."""
     rs = basis.to_basis(points)
-    return basis.to_world(rs * np.array([k, 1.0 / k]))
+    return basis.to_world(rs @ stretch_matrix(k).T)
 
 
 def impact_squash(points: np.ndarray, basis: CollisionBasis, k: float) -> np.ndarray:
@@ -48,8 +53,8 @@ def impact_squash(points: np.ndarray, basis: CollisionBasis, k: float) -> np.nda
 
 
 def collision_weight(distance: float, impact: float, extent: float) -> float:
-    """Eq. (8): ``f(d) = sin(pi/2 min(1, d / (s D)))``: 0 at the collision point, 1 at and beyond
-    ``s D`` (the printed "argmin" is a plain min)."""
+    """The weight of Eq. (8), ``f(d) = sin(pi/2 min(1, d / (s D)))``: 0 at the collision point, 1
+    at and beyond ``s D`` (the printed "argmin" is a plain min)."""
     reach = float(extent) * float(impact)
     if reach <= 0:
         return 1.0
@@ -62,17 +67,16 @@ def blend(standard: np.ndarray, collision: np.ndarray, weight: float) -> np.ndar
 
 
 def lag(rate: np.ndarray, mass: float, rigidity: float) -> np.ndarray:
-    """Eq. (9)'s offset ``F ((2/pi) atan|x'|)^P sign(x')`` of each point's rate along the path
+    """Eq. (9): the offset ``F ((2/pi) atan|x'|)^P sign(x')`` of each point's rate along the path
     (velocity for drag, acceleration for inertia; px/frame, px/frame^2)."""
     rate = np.asarray(rate, np.float64)
     return float(mass) * ((2.0 / np.pi) * np.arctan(np.abs(rate))) ** float(rigidity) * np.sign(rate)
 
 
-def drag(points: np.ndarray, velocity: np.ndarray, basis: CurveBasis, mass: float, rigidity: float,
-         inertia: bool = False) -> np.ndarray:
-    """Eq. (9): each point moved along the path by ``lag`` of its rate there: ``r <- r - lag(v)``
+def drag(points: np.ndarray, rate: np.ndarray, basis: CurveBasis, mass: float, rigidity: float) -> np.ndarray:
+    """Each point moved along the path by Eq. (9)'s ``lag`` of its rate there: ``r <- r - lag(v)``
     with its velocity for drag (the faster a point moves, the more it trails), and with its
-    acceleration for inertia (``inertia=True``, ``velocity`` then the acceleration).
+    acceleration for inertia.
 
     For inertia the paper adds ``lag(a)`` where drag subtracts it. Taken literally that moves a
     stopping feature's points back (its acceleration points back) and a starting one's ahead: the
@@ -80,18 +84,11 @@ def drag(points: np.ndarray, velocity: np.ndarray, basis: CurveBasis, mass: floa
     is read as the same offset against the acceleration, ``r <- r - lag(a)``: a stopping feature's
     points overshoot, a starting one's lag.
 
-    ``velocity`` is (N, 2) per point, world px per frame (or per frame squared): its component
-    along the path at the point is what counts.
+    ``rate`` is (N, 2) per point, world px per frame (or per frame squared): its component along
+    the path at the point is what counts.
     """
     rs = basis.to_basis(points)
-    ahead = _tangents(basis, rs[:, 0])
-    along = np.sum(np.asarray(velocity, np.float64).reshape(-1, 2) * ahead, axis=1)
+    ahead = basis.tangent_at(rs[:, 0])
+    along = np.sum(np.asarray(rate, np.float64).reshape(-1, 2) * ahead, axis=1)
     rs[:, 0] = rs[:, 0] - lag(along, mass, rigidity)
     return basis.to_world(rs)
-
-
-def _tangents(basis: CurveBasis, r: np.ndarray) -> np.ndarray:
-    """Unit tangents of the basis path at arc lengths ``r``."""
-    i = np.clip(np.searchsorted(basis.arc, r, side="right") - 1, 0, len(basis.arc) - 2)
-    d = basis.points[i + 1] - basis.points[i]
-    return d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)

@@ -1,26 +1,67 @@
-"""Per-frame op: the cue layer composited over its frame, or the frame rebuilt from cells (Sec. 4.4)."""
+"""Per-frame op: the cue layer composited over its frame, or the frame rebuilt from cells (Sec. 4.4),
+each feature's cell deformed on a warp mesh (Sec. 4.2) where the style's `deform` asks for it."""
 
 from __future__ import annotations
 
 from typing import Any, Literal
 
-from ..op import Frame, Frames, node
-from .kinds import DepthCodes, Occlusion, Tracks
+from ..op import Frame, Frames, Style, node
+from .kinds import Collisions, DepthCodes, Occlusion, Tracks
+
+_MESHES: dict = {}
+_MOTIONS: dict = {}
 
 
-@node(per_frame=True)
+def _mesh(width: int, height: int):
+    """One warp mesh per frame size, kept for the life of the process (one GL context)."""
+    if (width, height) not in _MESHES:
+        from ..render.warp import WarpMesh
+
+        _MESHES[(width, height)] = WarpMesh(width, height)
+    return _MESHES[(width, height)]
+
+
+def _motions(track, collisions) -> dict:
+    """Each feature's :class:`mcflow.cues.deform.FeatureMotion`, made once per tracks value."""
+    from ..cues.deform import FeatureMotion
+
+    key = (id(track), id(collisions))
+    if _MOTIONS.get("key") != key:
+        found = collisions.features if collisions is not None else {}
+        _MOTIONS.clear()
+        _MOTIONS.update(key=key, refs=(track, collisions), motions={
+            name: FeatureMotion.of(ft, found.get(name, ())) for name, ft in track.features.items()})
+    return _MOTIONS["motions"]
+
+
+def _shader_files() -> list:
+    from ..render.programs import program_files
+
+    return program_files("warp_mesh")
+
+
+@node(per_frame=True, style={"deform": {}}, gl=True, files=_shader_files)
 def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: Tracks = None,
-              depth: DepthCodes = None, occlusion: Occlusion = None, *,
-              mode: Literal["over", "cells"] = "over") -> Any:
+              depth: DepthCodes = None, occlusion: Occlusion = None, collisions: Collisions = None, *,
+              mode: Literal["over", "cells"] = "over", style: Style) -> Any:
     """`over`: the premultiplied RGBA cue layer over the frame. `cells`: the frame rebuilt as the paper
     does: its `background` plate, each tracked feature cut out as a cell and put back furthest first
-    (`depth`), the cue layer, then what stood in front of the features (`occlusion`) on top."""
+    (`depth`), deformed as the style's `deform` says (squash and stretch, squashing against the plane
+    at the `collisions`; drag; inertia), the cue layer, then what stood in front of the features
+    (`occlusion`) on top, never warped."""
+    from ..cues.options import DeformStyle
     from ..render.composite import over
 
     if layer.shape[:2] != frames.shape[:2]:
         raise ValueError(f"layer is {layer.shape[1]}x{layer.shape[0]} but the frame is "
                          f"{frames.shape[1]}x{frames.shape[0]}")
+    deform = DeformStyle.from_section(style["deform"])
     if mode == "over":
+        if deform.mode != "none" and t == 0:
+            from ..log import warn
+
+            warn(f"composite: deform mode {deform.mode!r} needs the cell compositor (mode: cells, with the "
+                 "background and track wired); mode 'over' draws no deformation")
         return over(layer, frames)
     if background is None or track is None:
         raise ValueError("composite mode 'cells' needs the background plate and the tracks: wire its "
@@ -31,5 +72,31 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
     if plate.shape != frames.shape:
         raise ValueError(f"the background is {plate.shape[1]}x{plate.shape[0]} but the frame is "
                          f"{frames.shape[1]}x{frames.shape[0]}")
-    cells = cut_cells(frames, track, t, depth=depth, occlusion=occlusion, margin=getattr(background, "margin", 0))
-    return composite_cells(plate, cells, layer, frames)
+    # A deformed cell is its tracked outline only: the plate's margin ring round it is background,
+    # which a warp would carry along as a halo (put back unwarped, it is invisible).
+    margin = getattr(background, "margin", 0) if deform.mode == "none" else 0
+    cells = cut_cells(frames, track, t, depth=depth, occlusion=occlusion, margin=margin)
+    warp = in_front = None
+    if deform.mode != "none":
+        from ..cues.deform import frame_mapping
+
+        h, w = frames.shape[:2]
+        mesh, motions = _mesh(w, h), _motions(track, collisions)
+
+        def warp(cell):
+            ft = track.features[cell.feature]
+            moved = frame_mapping(ft, cell.to_reference, t, motions[cell.feature], deform)
+            return mesh.draw(cell.rgba, moved, origin=(cell.x0, cell.y0))
+
+        if occlusion is not None:
+            def in_front(cell, covered):
+                """The occlusion buffer, followed on by colour where the warped cell now reaches, with
+                the occluders' own edges (as the cues are hidden: ``OcclusionSet.hidden``)."""
+                from ..vision.occluders import extend
+
+                held = occlusion.buffer.get(cell.feature)
+                if held is None or t >= len(held) or held[t].empty:
+                    return None
+                return occlusion.hidden(cell.feature, t, extend(held[t].full((w, h)), frames, plate, covered))
+
+    return composite_cells(plate, cells, layer, frames, warp=warp, in_front=in_front)

@@ -140,17 +140,47 @@ def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, 
     return cells
 
 
-def composite_cells(plate: np.ndarray, cells: list[Cell], layer: np.ndarray | None, frame: np.ndarray) -> np.ndarray:
+def composite_cells(plate: np.ndarray, cells: list[Cell], layer: np.ndarray | None, frame: np.ndarray,
+                    warp=None, in_front=None) -> np.ndarray:
     """The frame rebuilt: ``plate``, the ``cells`` in order (furthest first), the premultiplied cue
-    ``layer`` (or None), then each cell's occluding pixels from ``frame`` on top. (H, W, 3) uint8."""
+    ``layer`` (or None), then each cell's occluding pixels from ``frame`` on top. (H, W, 3) uint8.
+
+    ``warp(cell)``, where given, deforms a cell: ``(x0, y0, rgba)``, the premultiplied box of the
+    frame it now covers (None: it lands outside the frame), drawn in its place; what stands in
+    front of it is not warped, and still goes on top. A deformed feature reaches beyond its own
+    outline, so what goes on top is then also ``in_front(cell, covered)`` where given: (H, W) bool
+    of the frame (or None), what stands in front of the feature where its warped cell now covers
+    the frame (``covered``, (H, W) bool). The cue layer hides each feature's cues inside its
+    undeformed outline only, so with ``warp`` the cells go over the layer (a feature in front of
+    its own cues, as the paper has its deformation cell in front of its augmentation cell; the
+    cues of a nearer feature then pass behind a deformed further one too).
+    """
     out = np.array(plate, np.uint8, copy=True)
+    if warp is not None and layer is not None:
+        out = over(layer, out)
+    covers = []
     for c in cells:
+        covered = None
+        if warp is not None:
+            got = warp(c)
+            if got is not None:
+                x0, y0, rgba = got
+                region = out[y0:y0 + rgba.shape[0], x0:x0 + rgba.shape[1]]
+                region[...] = over(rgba, region)
+                covered = np.zeros(out.shape[:2], bool)
+                covered[y0:y0 + rgba.shape[0], x0:x0 + rgba.shape[1]] = rgba[..., 3] > 0
+            covers.append(covered)
+            continue
         region = out[c.box]
         region[...] = over(c.rgba, region)
-    if layer is not None:
+        covers.append(None)
+    if layer is not None and warp is None:
         out = over(layer, out)
     src = np.asarray(frame)
-    for c in cells:
+    for c, covered in zip(cells, covers):
         if c.front.any():
             out[c.box][c.front] = src[c.box][c.front]
+        more = in_front(c, covered) if in_front is not None and covered is not None else None
+        if more is not None:
+            out[more] = src[more]
     return out

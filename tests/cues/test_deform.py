@@ -28,19 +28,23 @@ def _arc_path(frames: int = 60, radius: float = 200.0, rate: float = 0.04):
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.floats(-60, 60), st.floats(-60, 60), st.floats(0.05, 0.3), st.integers(8, 50))
+@given(st.floats(-60, 60), st.floats(-60, 60), st.floats(0.05, 0.2), st.integers(8, 50))
 def test_the_basis_round_trips_and_measures_arc_and_offset(dx, dy, rate, t):
     path, valid = _arc_path(rate=rate / 4)
-    basis = curvilinear_basis(path, valid, float(t), half_window=5, reach=200)
+    basis = curvilinear_basis(path, valid, float(t), half_window=5)
     x = path[t] + np.array([[dx, dy]])
     rs = basis.to_basis(x)
     assert np.allclose(basis.to_world(rs), x, atol=1e-6)
-    # on a circle: s is the distance from it (inwards positive), r the arc from the centroid
+    # on a circle: the basis is the circle itself; s is the distance from it (inwards positive), r
+    # the arc from the centroid (the window is fitted with a second-order path: nearly exact)
+    assert 1.0 / basis.curvature == pytest.approx(200.0, rel=0.02)
     d = np.hypot(*(x[0] - (320, 240)))
     angle = np.arctan2(x[0, 1] - 240, x[0, 0] - 320) - rate / 4 * t
-    if abs(200.0 * angle) < 5 * basis.speed:             # beyond the fitted window the basis is straight
-        assert abs(rs[0, 1] - (200.0 - d)) < 0.2      # (the window is fitted with a second-order path)
-        assert abs(rs[0, 0] - 200.0 * angle) < 0.3
+    assert abs(rs[0, 1] - (200.0 - d)) < 0.2
+    assert abs(rs[0, 0] - 200.0 * angle) < 0.3
+    # the curvature is held so the arc's centre stays three feature radii away
+    held = curvilinear_basis(path, valid, float(t), half_window=5, radius=100.0)
+    assert held.curvature == pytest.approx(1.0 / 300.0)
 
 
 def test_the_basis_stops_at_a_collision_and_goes_on_straight():
@@ -48,7 +52,7 @@ def test_the_basis_stops_at_a_collision_and_goes_on_straight():
     v = np.where(t < 15, 10.0 * (t - 15), -8.0 * (t - 15))           # a V: down, then up
     path = np.c_[3.0 * t, 100 + v]
     valid = np.ones(30, bool)
-    basis = curvilinear_basis(path, valid, 12.0, half_window=6, hi=15.0, reach=100)
+    basis = curvilinear_basis(path, valid, 12.0, half_window=6, hi=15.0)
     # the fitted path before the collision is the straight incoming line, continued past it
     rs = basis.to_basis(np.array([[3.0 * 18, 100 + 10.0 * 3]]))
     assert abs(rs[0, 1]) < 1e-6 and rs[0, 0] == pytest.approx(np.hypot(3, 10) * 6, rel=1e-6)
@@ -70,7 +74,7 @@ def test_stretch_eases_from_one_at_rest_to_one_plus_k():
 def test_squash_and_stretch_keeps_the_area_and_bends_along_the_arc(k):
     path, valid = _arc_path(rate=0.05)
     t = 30
-    basis = curvilinear_basis(path, valid, float(t), half_window=5, reach=200)
+    basis = curvilinear_basis(path, valid, float(t), half_window=5)
     disc = _disc(path[t], 30.0)
     out = squash_stretch(disc, basis, k)
     assert _polygon_area(out) == pytest.approx(_polygon_area(disc), rel=0.02)
@@ -135,5 +139,5 @@ def test_drag_trails_and_inertia_runs_on_along_the_path():
     assert np.allclose(disc[:, 0] - out[:, 0], expect, rtol=1e-6)  # every point moved back by Eq. 9
     assert np.allclose(out[:, 1], disc[:, 1])
     stopping = np.tile([-2.0, 0.0], (len(disc), 1))                 # decelerating: the acceleration points back
-    on = drag(disc, stopping, basis, mass, rigidity, inertia=True)
+    on = drag(disc, stopping, basis, mass, rigidity)                # inertia: the acceleration for the rate
     assert np.allclose(on[:, 0] - disc[:, 0], mass * ((2 / np.pi) * np.arctan(2.0)) ** rigidity)  # runs on

@@ -185,14 +185,11 @@ def test_set_style_preset_replaces_the_graph_style_then_edits_apply(tmp_path):
         load_graph(g, ["style=no-such-style"])
 
 
-def test_styles_readme_documents_every_param_and_shows_every_augmentation_preset(schema):
-    from mcflow.stylesheet import renders_augmentation
-
+def test_styles_readme_documents_every_param_and_shows_every_preset(schema):
     folder = data_dir("styles")
     text = (folder / "README.md").read_text(encoding="utf-8")
     for section, params in schema.items():
         for p in params:
             assert f"`{section}.{p}`" in text, f"styles/README.md does not document {section}.{p}"
     for name in preset_names():
-        if renders_augmentation(name):
-            assert f"thumbnails/{name}.png" in text and (folder / "thumbnails" / f"{name}.png").is_file(), name
+        assert f"thumbnails/{name}.png" in text and (folder / "thumbnails" / f"{name}.png").is_file(), name
