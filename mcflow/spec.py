@@ -166,6 +166,7 @@ def parse_graph(text: str, *, file: str = "<graph>", path: Path | None = None,
             budget.check_source(resolved_params(ops[n.op], n))
         except budget.BudgetError as e:
             raise SpecError(str(e), file, n.line, n.name) from None
+    _say_unread_style(style, nodes, ops)
     if any(ops[n.op].style for n in nodes.values()):
         try:
             budget.check_style(style)
@@ -175,6 +176,21 @@ def parse_graph(text: str, *, file: str = "<graph>", path: Path | None = None,
     return Graph(path=(path or Path(file)).absolute(), nodes=nodes, order=order, style=style,
                  overrides=tuple(overrides), description=str(desc), files=tuple(sorted(style_files)),
                  ops=dict(ops))
+
+
+def _say_unread_style(style: dict, nodes: dict, ops: dict) -> None:
+    """A style section set away from its defaults that no node of the graph reads is said, with the
+    ops that would read it (a `deform` preset on a graph with no cell compositor draws nothing)."""
+    from .log import warn
+
+    read = {sec for n in nodes.values() for sec in ops[n.op].style}
+    default = load_style("default")
+    for sec, values in style.items():
+        if sec in read or values == default.get(sec):
+            continue
+        readers = sorted(name for name, op in ops.items() if sec in op.style)
+        warn(f"the style's '{sec}' section is set but no node of this graph reads it"
+             + (f": add a node with op {' or '.join(readers)}" if readers else ""))
 
 
 def _node(key: Any, body: Any, ops: dict[str, Op], file: str, lines: dict) -> NodeSpec:

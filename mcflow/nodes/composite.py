@@ -49,6 +49,8 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
     (`depth`), deformed as the style's `deform` says (squash and stretch, squashing against the plane
     at the `collisions`; drag; inertia), the cue layer, then what stood in front of the features
     (`occlusion`) on top, never warped."""
+    import numpy as np
+
     from ..cues.options import DeformStyle
     from ..render.composite import over
 
@@ -72,10 +74,7 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
     if plate.shape != frames.shape:
         raise ValueError(f"the background is {plate.shape[1]}x{plate.shape[0]} but the frame is "
                          f"{frames.shape[1]}x{frames.shape[0]}")
-    # A deformed cell is its tracked outline only: the plate's margin ring round it is background,
-    # which a warp would carry along as a halo (put back unwarped, it is invisible).
-    margin = getattr(background, "margin", 0) if deform.mode == "none" else 0
-    cells = cut_cells(frames, track, t, depth=depth, occlusion=occlusion, margin=margin)
+    cells = cut_cells(frames, track, t, depth=depth, occlusion=occlusion, margin=getattr(background, "margin", 0))
     warp = in_front = None
     if deform.mode != "none":
         from ..cues.deform import frame_mapping
@@ -84,9 +83,18 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
         mesh, motions = _mesh(w, h), _motions(track, collisions)
 
         def warp(cell):
+            """The cell as it is where the deformation moves nothing (below v_min), else its
+            tracked outline alone (the plate's margin ring round it is background, which a warp
+            would carry along as a halo) on the warp mesh."""
+            from ..render.cells import outline_only
+            from ..render.warp import grid
+
             ft = track.features[cell.feature]
             moved = frame_mapping(ft, cell.to_reference, t, motions[cell.feature], deform)
-            return mesh.draw(cell.rgba, moved, origin=(cell.x0, cell.y0))
+            verts = grid(cell.rgba.shape[1], cell.rgba.shape[0])[0] + (cell.x0, cell.y0)
+            if np.max(np.abs(moved(verts) - verts)) < 0.25:
+                return cell.x0, cell.y0, cell.rgba
+            return mesh.draw(outline_only(cell, ft.contour(t, cell.to_reference)), moved, origin=(cell.x0, cell.y0))
 
         if occlusion is not None:
             def in_front(cell, covered):
@@ -98,5 +106,12 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
                 if held is None or t >= len(held) or held[t].empty:
                     return None
                 return occlusion.hidden(cell.feature, t, extend(held[t].full((w, h)), frames, plate, covered))
+
+        # A warped feature uncovers part of its hole: the plate there is filled from other frames,
+        # resampled. Where the frame already shows what the plate does (the static world: an
+        # occluder's edge, background the outline took in), the frame's own pixels are exact.
+        from ..vision.occluders import colour_distance
+
+        plate = np.where((colour_distance(frames, plate) <= 12)[..., None], frames, plate)
 
     return composite_cells(plate, cells, layer, frames, warp=warp, in_front=in_front)

@@ -140,6 +140,18 @@ def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, 
     return cells
 
 
+def outline_only(cell: Cell, contour: np.ndarray) -> np.ndarray:
+    """The cell's premultiplied RGBA inside the tracked ``contour`` (frame-t pixels) only: without
+    the ring of the plate's margin round it, background that a warp would carry along as a halo."""
+    h, w = cell.rgba.shape[:2]
+    cut = matte(np.asarray(contour, np.float64) - (cell.x0, cell.y0), (w, h))
+    alpha = np.zeros((h, w, 1), np.uint16)
+    if cut is not None:
+        x0, y0, a = cut
+        alpha[y0:y0 + a.shape[0], x0:x0 + a.shape[1], 0] = a
+    return ((cell.rgba.astype(np.uint16) * alpha + 127) // 255).astype(np.uint8)
+
+
 def composite_cells(plate: np.ndarray, cells: list[Cell], layer: np.ndarray | None, frame: np.ndarray,
                     warp=None, in_front=None) -> np.ndarray:
     """The frame rebuilt: ``plate``, the ``cells`` in order (furthest first), the premultiplied cue

@@ -58,8 +58,11 @@ def test_run_cached_rerun_and_opacity_edit(workdir, capsys):
 @pytest.mark.slow
 def test_style_keyframe_explain_names_the_frame_range(workdir, capsys):
     assert main(["run", str(DEMO), *SMALL, "--report", "r1.json"]) == 0
-    kf = "style.streak.width=[{frame: 0, value: 4}, {frame: 9, value: 4}, {frame: 10, value: 12, ease: hold}," \
-         " {frame: 14, value: 12}, {frame: 15, value: 4, ease: hold}]"
+    from mcflow import load_graph
+
+    w = load_graph(DEMO).style["streak"]["width"]          # the demo's own width, but for frames 10-14
+    kf = f"style.streak.width=[{{frame: 0, value: {w}}}, {{frame: 9, value: {w}}}, {{frame: 10, value: 12, ease: hold}}," \
+         f" {{frame: 14, value: 12}}, {{frame: 15, value: {w}, ease: hold}}]"
     capsys.readouterr()
     assert main(["explain", str(DEMO), *SMALL, "--set", kf]) == 0
     out = capsys.readouterr().out

@@ -225,7 +225,8 @@ def test_corpus_is_large_enough():
 ])
 def test_bad_overrides(item, message, workdir, capsys):
     demo = Path(__file__).resolve().parents[2] / "graphs" / "demo.yaml"
-    assert main(["explain", str(demo), "--set", item]) == 2
+    # (on the ghosts preset: the demo's own draws no ghosting lines to count)
+    assert main(["explain", str(demo), "--set", "style=ghosts", "--set", item]) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1, err
 
