@@ -147,13 +147,16 @@ def test_clean_during_a_run_waits_for_it(tmp_path, reference):
     assert " 0 entries" in run(tmp_path, "cache").stdout
 
 
-# Long enough that the workers are still busy when the test has seen them and signals the run.
-LONG = ["--set", "source.frames=90", "--set", "source.width=320", "--set", "source.height=180"]
+def _default_sigint() -> None:
+    # A shell without job control starts background jobs with Ctrl-C ignored, and a Python started
+    # so never installs its handler: the run under test gets the default, wherever pytest runs.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _start_with_workers(cwd: Path) -> tuple[subprocess.Popen, set[int]]:
-    proc = subprocess.Popen(mcflow("run", str(DEMO), "-q", "--executor", "process", "-j", "2", *LONG),
-                            cwd=cwd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(mcflow("run", str(DEMO), "-q", "--executor", "process", "-j", "2", *SMALL),
+                            cwd=cwd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)
     assert wait_for(lambda: len(descendants(proc.pid)) >= 2 or proc.poll() is not None, 120, 0.05)
     assert proc.poll() is None, "the run ended before its workers could be seen"
     time.sleep(0.3)

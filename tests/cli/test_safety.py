@@ -18,7 +18,8 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def one_line_error(capsys, *words) -> str:
-    err = capsys.readouterr().err.strip()
+    """The error said in one line (after any warnings about the graph)."""
+    err = "\n".join(x for x in capsys.readouterr().err.strip().splitlines() if not x.startswith("mcflow: warning: "))
     assert err.startswith("mcflow: error: ") and len(err.splitlines()) == 1, err
     for w in words:
         assert w in err, err
