@@ -34,6 +34,18 @@ def _motions(track, collisions) -> dict:
     return _MOTIONS["motions"]
 
 
+def _with_edges(mask):
+    """``mask`` grown by an occluder's anti-aliased edge and the comparison blur's reach (as the
+    occlusion buffer hides cues: :meth:`mcflow.vision.occlusion_buffer.OcclusionSet.hidden`)."""
+    import cv2
+    import numpy as np
+
+    from ..vision.occluders import BLUR
+
+    r = 1 + int(np.ceil(BLUR))
+    return cv2.dilate(mask.astype(np.uint8), cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))) > 0
+
+
 def _shader_files() -> list:
     from ..render.programs import program_files
 
@@ -49,8 +61,6 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
     (`depth`), deformed as the style's `deform` says (squash and stretch, squashing against the plane
     at the `collisions`; drag; inertia), the cue layer, then what stood in front of the features
     (`occlusion`) on top, never warped."""
-    import numpy as np
-
     from ..cues.options import DeformStyle
     from ..render.composite import over
 
@@ -86,6 +96,8 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
             """The cell as it is where the deformation moves nothing (below v_min), else its
             tracked outline alone (the plate's margin ring round it is background, which a warp
             would carry along as a halo) on the warp mesh."""
+            import numpy as np
+
             from ..render.cells import outline_only
             from ..render.warp import grid
 
@@ -98,20 +110,17 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
 
         if occlusion is not None:
             def in_front(cell, covered):
-                """The occlusion buffer, followed on by colour where the warped cell now reaches, with
-                the occluders' own edges (as the cues are hidden: ``OcclusionSet.hidden``)."""
-                from ..vision.occluders import extend
+                """The occlusion buffer, followed on by colour where the warped cell now reaches or
+                its own cell did, where the frame shows the static world (a wrong template on the
+                feature's own blur would paste the undeformed feature back), with the occluders' own
+                edges."""
+                from ..vision.occluders import colour_distance, extend
 
                 held = occlusion.buffer.get(cell.feature)
                 if held is None or t >= len(held) or held[t].empty:
                     return None
-                return occlusion.hidden(cell.feature, t, extend(held[t].full((w, h)), frames, plate, covered))
-
-        # A warped feature uncovers part of its hole: the plate there is filled from other frames,
-        # resampled. Where the frame already shows what the plate does (the static world: an
-        # occluder's edge, background the outline took in), the frame's own pixels are exact.
-        from ..vision.occluders import colour_distance
-
-        plate = np.where((colour_distance(frames, plate) <= 12)[..., None], frames, plate)
+                mask = held[t].full((w, h))
+                core = (mask | extend(mask, frames, plate, covered)) & (colour_distance(frames, plate) <= 20.0)
+                return _with_edges(core) & covered
 
     return composite_cells(plate, cells, layer, frames, warp=warp, in_front=in_front)

@@ -162,7 +162,8 @@ def composite_cells(plate: np.ndarray, cells: list[Cell], layer: np.ndarray | No
     front of it is not warped, and still goes on top. A deformed feature reaches beyond its own
     outline, so what goes on top is then also ``in_front(cell, covered)`` where given: (H, W) bool
     of the frame (or None), what stands in front of the feature where its warped cell now covers
-    the frame (``covered``, (H, W) bool). The cue layer hides each feature's cues inside its
+    the frame or its own cell did (``covered``, (H, W) bool: what it uncovers shows the plate,
+    resampled from other frames, which an occluder's own pixels must not give way to). The cue layer hides each feature's cues inside its
     undeformed outline only, so with ``warp`` the cells go over the layer (a feature in front of
     its own cues, as the paper has its deformation cell in front of its augmentation cell; the
     cues of a nearer feature then pass behind a deformed further one too).
@@ -181,6 +182,7 @@ def composite_cells(plate: np.ndarray, cells: list[Cell], layer: np.ndarray | No
                 region[...] = over(rgba, region)
                 covered = np.zeros(out.shape[:2], bool)
                 covered[y0:y0 + rgba.shape[0], x0:x0 + rgba.shape[1]] = rgba[..., 3] > 0
+                covered[c.box] |= c.rgba[..., 3] > 0
             covers.append(covered)
             continue
         region = out[c.box]
