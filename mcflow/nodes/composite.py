@@ -104,9 +104,11 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
             ft = track.features[cell.feature]
             moved = frame_mapping(ft, cell.to_reference, t, motions[cell.feature], deform)
             verts = grid(cell.rgba.shape[1], cell.rgba.shape[0])[0] + (cell.x0, cell.y0)
-            if np.max(np.abs(moved(verts) - verts)) < 0.25:
+            dst = moved(verts)         # the mesh's vertices moved (draw makes the same mesh)
+            if np.max(np.abs(dst - verts)) < 0.25:
                 return cell.x0, cell.y0, cell.rgba
-            return mesh.draw(outline_only(cell, ft.contour(t, cell.to_reference)), moved, origin=(cell.x0, cell.y0))
+            return mesh.draw(outline_only(cell, ft.contour(t, cell.to_reference)), lambda _: dst,
+                             origin=(cell.x0, cell.y0))
 
         if occlusion is not None:
             def in_front(cell, covered):

@@ -106,13 +106,10 @@ def occluder_template(frame: np.ndarray, plate: np.ndarray, region: np.ndarray, 
     radius = float(np.sqrt(area / np.pi))
     reach = int(np.ceil(0.5 * radius + band)) if reach is None else int(reach)
     box = Box.around(region, max(reach, int(np.ceil(2.0 * radius))) + 2)   # what `between` looks at
-    f = frame[box.slice] if frame.dtype == np.float32 else smooth(frame[box.slice])
-    p = plate[box.slice] if plate.dtype == np.float32 else smooth(plate[box.slice])
-    reg = region[box.slice]
-    like_plate = colour_distance(f, p) <= tolerance
-    if (reg & ~like_plate).sum() < min_visible * area:
+    view = _view(frame, plate, region, box, tolerance, min_visible, seen)
+    if view is None:
         return out
-    free = np.ones(reg.shape, bool) if seen is None else ~np.asarray(seen, bool)[box.slice]
+    f, reg, like_plate, free = view
     seed = like_plate & core(reg, band) & free
     allowed = (like_plate | ~reg) & free   # inside the region only what still looks like the plate
     straddled = None
@@ -133,6 +130,20 @@ def occluder_template(frame: np.ndarray, plate: np.ndarray, region: np.ndarray, 
         grown = grow_by_colour(grown, f, allowed, tolerance=tolerance, steps=reach)
     out[box.slice] = grown
     return out
+
+
+def _view(frame, plate, region, box: Box, tolerance: float, min_visible: float, seen):
+    """Inside ``box``: the smoothed frame, the region, where the frame looks like the plate and where
+    nothing was ever seen moving; None where less than ``min_visible`` of the region shows
+    something other than the plate (the feature is not there)."""
+    f = frame[box.slice] if frame.dtype == np.float32 else smooth(frame[box.slice])
+    p = plate[box.slice] if plate.dtype == np.float32 else smooth(plate[box.slice])
+    reg = region[box.slice]
+    like_plate = colour_distance(f, p) <= tolerance
+    if (reg & ~like_plate).sum() < min_visible * int(region.sum()):
+        return None
+    free = np.ones(reg.shape, bool) if seen is None else ~np.asarray(seen, bool)[box.slice]
+    return f, reg, like_plate, free
 
 
 def extend(held: np.ndarray, frame: np.ndarray, plate: np.ndarray, region: np.ndarray, *,
@@ -162,13 +173,10 @@ def extend(held: np.ndarray, frame: np.ndarray, plate: np.ndarray, region: np.nd
     seed = np.asarray(held, bool)[box.slice]
     if not seed.any():
         return out
-    f = frame[box.slice] if frame.dtype == np.float32 else smooth(frame[box.slice])
-    p = plate[box.slice] if plate.dtype == np.float32 else smooth(plate[box.slice])
-    reg = region[box.slice]
-    like_plate = colour_distance(f, p) <= tolerance
-    if (reg & ~like_plate).sum() < min_visible * area:
+    view = _view(frame, plate, region, box, tolerance, min_visible, seen)
+    if view is None:
         return out
-    free = np.ones(reg.shape, bool) if seen is None else ~np.asarray(seen, bool)[box.slice]
+    f, reg, like_plate, free = view
     near = cv2.distanceTransform((~reg).astype(np.uint8), cv2.DIST_L2, 5) <= reach
     grown = grow_by_colour(seed, f, (like_plate | ~reg) & free & near, tolerance=tolerance,
                            steps=int(np.ceil(2 * radius)) + reach) & ~seed
