@@ -20,7 +20,8 @@ nodes:
   select:    {op: select, inputs: {sections: sections}}
   background: {op: background, inputs: {frames: source, track: track}}
   occlusion: {op: occlusion, inputs: {frames: source, track: track, background: background}}
-  render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth, occlusion: occlusion}}
+  render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth, occlusion: occlusion,
+                                collisions: collisions}}
   composite: {op: composite, inputs: {frames: source, layer: render, background: background, track: track, depth: depth,
                                       occlusion: occlusion, collisions: collisions}, params: {mode: cells}}
   write:     {op: write_video, inputs: {frames: composite}, params: {path: bounce.mp4}}

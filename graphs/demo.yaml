@@ -23,7 +23,8 @@ nodes:
   sections:  {op: sections, inputs: {trails: trails}}
   select:    {op: select, inputs: {sections: sections}}
   background: {op: background, inputs: {frames: source, track: track}}
-  render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth}, params: {opacity: 1.0}}
+  render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth, collisions: collisions},
+              params: {opacity: 1.0}}
   composite: {op: composite, inputs: {frames: source, layer: render, background: background, track: track, depth: depth,
                                       collisions: collisions},
               params: {mode: cells}}

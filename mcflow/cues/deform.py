@@ -1,7 +1,7 @@
 """The deformation of one feature at one frame (paper Sec. 4.2): which cue, in which basis.
 
-:func:`deform_points` maps points of a feature at frame t (compensated pixels) to their deformed
-places, for the style's ``deform.mode``:
+:class:`Deformation` maps points of a feature at frame t (compensated pixels) to their deformed
+places, fixed by the feature's outline at t, for the style's ``deform.mode``:
 
 - ``squash``: squash and stretch along the curvilinear basis (Eq. 5-7), blended near a collision
   with the impact squash in the collision basis (Eq. 8), so the feature compresses against the
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..vision.lcat import apply
-from .deform_basis import collision_basis, curvilinear_basis
+from .deform_basis import CurveBasis, collision_basis, curvilinear_basis
 from .options import DeformStyle
 from .squash import blend, collision_weight, drag, impact_squash, squash_stretch, stretch_factor
 
@@ -63,44 +63,101 @@ def point_rates(track, t: int, points: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return velocity, accel
 
 
-def deform_points(points: np.ndarray, t: int, motion: FeatureMotion, style: DeformStyle,
-                  rates: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
-    """The deformed places of a feature's ``points`` at frame ``t`` (both (N, 2), compensated).
+class Deformation:
+    """One feature's deformation at one frame as a map of points (compensated pixels), fixed by its
+    outline at that frame (:meth:`of`): the same map moves the feature's cell mesh, its outline and
+    the mesh of its augmentation cues (Sec. 4.2: the cue cells are deformed with their feature).
 
-    ``rates`` are the points' velocity and acceleration (:func:`point_rates`), needed by
-    ``drag`` and ``inertia``. Where the path cannot carry a basis (fewer than two measured frames
-    near t) nothing moves.
+    A point moves as the feature's own points do inside the square of half-side ``reach`` about
+    the centroid, along the path's tangent and normal (the feature lies inside it); beyond it, with
+    the displacement of the nearest point of that square. So a streak behind the feature follows
+    its deformed edge, as a whole, and the map never folds far from the feature, where the
+    curvilinear basis does not reach.
     """
+
+    def __init__(self, mode: str, basis: CurveBasis, reach: float, *, k: float = 1.0, impact=None,
+                 track=None, t: int = 0, style: DeformStyle | None = None):
+        self.mode, self.basis, self.reach, self.k = mode, basis, float(reach), float(k)
+        self._impact = impact          # (plane, k, weight, centre, low, foot, scale) or None
+        self._track, self._t, self._style = track, int(t), style
+
+    @classmethod
+    def of(cls, outline: np.ndarray, track, t: int, motion: FeatureMotion, style: DeformStyle) -> "Deformation | None":
+        """The deformation at frame ``t`` of the feature ``track`` whose ``outline`` at t (N, 2,
+        compensated) it is; None where nothing moves (mode ``none``, or fewer than two measured
+        frames near t for the path to carry a basis)."""
+        pts = np.asarray(outline, np.float64).reshape(-1, 2)
+        if style.mode == "none" or len(pts) == 0:
+            return None
+        if style.mode not in ("squash", "drag", "inertia"):
+            raise ValueError(f"unknown deform mode {style.mode!r} (none, squash, drag, inertia)")
+        lo, hi = motion.around(float(t))
+        centre = motion.centres[min(max(int(t), 0), len(motion.centres) - 1)]
+        radius = float(np.max(np.hypot(*(pts - centre).T))) if np.all(np.isfinite(centre)) else 0.0
+        basis = curvilinear_basis(motion.centres, motion.valid, float(t), half_window=HALF_WINDOW,
+                                  lo=lo, hi=hi, radius=radius)
+        if basis is None:
+            return None
+        d = pts - basis.origin
+        reach = float(np.max(np.abs(np.stack([d @ basis.tangent, d @ basis.normal])))) + 1.0
+        if style.mode in ("drag", "inertia"):
+            return cls(style.mode, basis, reach, track=track, t=t, style=style)
+        k = stretch_factor(basis.speed, style.squash, style.v_min, style.v_max)
+        near = _nearest(motion, float(t))
+        if near is None:
+            return cls("squash", basis, reach, k=k)
+        f = collision_weight(float(np.hypot(*(basis.origin - (near.x, near.y)))), near.impact, style.extent)
+        if f >= 1.0:
+            return cls("squash", basis, reach, k=k)
+        speed = max(float(np.hypot(*near.v_in)), float(np.hypot(*near.v_out)))
+        plane = collision_basis((near.x, near.y), near.normal, near.impact)
+        ki = stretch_factor(speed, style.squash, style.v_min, style.v_max)
+        ah = plane.to_basis(pts)
+        impact = [plane, ki, f, float(ah[:, 0].mean()), float(ah[:, 1].min()), np.zeros(2), 1.0]
+        # the blend of Eq. (8) of two area-preserving maps is not one itself (a stretch along the
+        # path halfway to a squash across it grows the feature): scaled back to the outline's area
+        # about the foot on the plane of its middle, so what touches the plane still does
+        after = blend(squash_stretch(pts, basis, k), impact_squash(pts, plane, ki, centre=impact[3], low=impact[4]), f)
+        a0, a1 = _hull_area(pts), _hull_area(after)
+        mid = after.mean(axis=0)
+        impact[5] = mid - float((mid - plane.origin) @ plane.normal) * plane.normal
+        impact[6] = float(np.sqrt(a0 / a1)) if a0 > 0 and a1 > 0 else 1.0
+        return cls("squash", basis, reach, k=k, impact=tuple(impact))
+
+    def _own(self, pts: np.ndarray) -> np.ndarray:
+        """The map of the feature's own points (inside the square)."""
+        if self.mode in ("drag", "inertia"):
+            velocity, accel = point_rates(self._track, self._t, pts)
+            rate = velocity if self.mode == "drag" else accel
+            return drag(pts, rate, self.basis, self._style.drag_mass_px, self._style.rigidity)
+        standard = squash_stretch(pts, self.basis, self.k)
+        if self._impact is None:
+            return standard
+        plane, ki, f, centre, low, foot, scale = self._impact
+        after = blend(standard, impact_squash(pts, plane, ki, centre=centre, low=low), f)
+        return foot + scale * (after - foot)
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        """(N, 2) compensated points -> their deformed places."""
+        pts = np.asarray(points, np.float64).reshape(-1, 2)
+        b = self.basis
+        d = pts - b.origin
+        along = np.clip(d @ b.tangent, -self.reach, self.reach)
+        across = np.clip(d @ b.normal, -self.reach, self.reach)
+        near = b.origin + along[:, None] * b.tangent + across[:, None] * b.normal
+        return pts + (self._own(near) - near)
+
+
+def deform_points(points: np.ndarray, t: int, motion: FeatureMotion, style: DeformStyle, track=None) -> np.ndarray:
+    """The deformed places of a feature's outline ``points`` at frame ``t`` (both (N, 2),
+    compensated): :class:`Deformation` fixed by those points, applied to them. ``track`` (the
+    feature's :class:`mcflow.vision.tracks.FeatureTrack`) gives ``drag`` and ``inertia`` their
+    points' rates."""
     pts = np.asarray(points, np.float64).reshape(-1, 2)
-    if style.mode == "none" or len(pts) == 0:
-        return pts.copy()
-    lo, hi = motion.around(float(t))
-    centre = motion.centres[min(max(int(t), 0), len(motion.centres) - 1)]
-    radius = float(np.max(np.hypot(*(pts - centre).T))) if np.all(np.isfinite(centre)) else 0.0
-    basis = curvilinear_basis(motion.centres, motion.valid, float(t), half_window=HALF_WINDOW,
-                              lo=lo, hi=hi, radius=radius)
-    if basis is None:
-        return pts.copy()
-    if style.mode in ("drag", "inertia"):
-        if rates is None:
-            raise ValueError(f"deform mode {style.mode!r} needs the points' velocity and acceleration")
-        rate = rates[0] if style.mode == "drag" else rates[1]
-        return drag(pts, rate, basis, style.drag_mass_px, style.rigidity)
-    if style.mode != "squash":
-        raise ValueError(f"unknown deform mode {style.mode!r} (none, squash, drag, inertia)")
-    k = stretch_factor(basis.speed, style.squash, style.v_min, style.v_max)
-    standard = squash_stretch(pts, basis, k)
-    near = _nearest(motion, float(t))
-    if near is None:
-        return standard
-    d = float(np.hypot(*(basis.origin - (near.x, near.y))))
-    f = collision_weight(d, near.impact, style.extent)
-    if f >= 1.0:
-        return standard
-    speed = max(float(np.hypot(*near.v_in)), float(np.hypot(*near.v_out)))
-    plane = collision_basis((near.x, near.y), near.normal, near.impact)
-    impact = impact_squash(pts, plane, stretch_factor(speed, style.squash, style.v_min, style.v_max))
-    return keep_area(pts, blend(standard, impact, f), plane)
+    if style.mode in ("drag", "inertia") and track is None:
+        raise ValueError(f"deform mode {style.mode!r} needs the feature's track for its points' rates")
+    found = Deformation.of(pts, track, t, motion, style)
+    return pts.copy() if found is None else found(pts)
 
 
 def _hull_area(pts: np.ndarray) -> float:
@@ -109,19 +166,6 @@ def _hull_area(pts: np.ndarray) -> float:
     if len(pts) < 3:
         return 0.0
     return float(cv2.contourArea(cv2.convexHull(np.asarray(pts, np.float32))))
-
-
-def keep_area(before: np.ndarray, after: np.ndarray, plane) -> np.ndarray:
-    """The blend of Eq. (8) of two area-preserving deformations is not one itself (a stretch
-    along the path halfway to a squash across it grows the feature): scaled back to the area it
-    had (its points' hull), about the foot on the collision plane of its middle, so what touches
-    the plane still does."""
-    a0, a1 = _hull_area(before), _hull_area(after)
-    if a0 <= 0 or a1 <= 0:
-        return after
-    mid = after.mean(axis=0)
-    foot = mid - float((mid - plane.origin) @ plane.normal) * plane.normal
-    return foot + np.sqrt(a0 / a1) * (after - foot)
 
 
 def _nearest(motion: FeatureMotion, t: float):
@@ -134,13 +178,31 @@ def _nearest(motion: FeatureMotion, t: float):
 def frame_mapping(track, homography: np.ndarray, t: int, motion: FeatureMotion, style: DeformStyle):
     """The deformation of feature ``track`` at frame ``t`` as a map of frame-t pixels ((N, 2) ->
     (N, 2)): through the camera (``homography``: frame t -> compensated) into the compensated
-    frame, deformed there (:func:`deform_points`), and back."""
+    frame, deformed there (the :class:`Deformation` fixed by the feature's outline at t), and
+    back. None where nothing moves."""
     hom = np.asarray(homography, np.float64)
+    outline = apply(hom, np.asarray(track.contour(t, hom), np.float64))
+    found = Deformation.of(outline, track, t, motion, style)
+    if found is None:
+        return None
     inv = np.linalg.inv(hom)
 
     def moved(pixels: np.ndarray) -> np.ndarray:
-        world = apply(hom, np.asarray(pixels, np.float64))
-        rates = point_rates(track, t, world) if style.mode in ("drag", "inertia") else None
-        return apply(inv, deform_points(world, t, motion, style, rates))
+        return apply(inv, found(apply(hom, np.asarray(pixels, np.float64))))
 
     return moved
+
+
+_MOTIONS: dict = {}
+
+
+def motions_of(tracks, collisions) -> dict:
+    """Each feature's :class:`FeatureMotion` (``collisions``: the ``collisions`` node's value, or
+    None), made once per pair of values and kept while they are the last asked for."""
+    key = (id(tracks), id(collisions))
+    if _MOTIONS.get("key") != key:
+        found = collisions.features if collisions is not None else {}
+        _MOTIONS.clear()
+        _MOTIONS.update(key=key, refs=(tracks, collisions), motions={
+            name: FeatureMotion.of(ft, found.get(name, ())) for name, ft in tracks.features.items()})
+    return _MOTIONS["motions"]

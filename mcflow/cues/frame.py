@@ -31,7 +31,8 @@ class FeatureCues:
     echoes (drawn first, under the streaks); ``holes`` are the image contours at t of the features
     that stand in front of these cues (the feature itself and every feature at least as near);
     ``hidden`` is where the static world was seen in front of the feature's path (the occlusion
-    buffer at t, (H, W) bool), or None.
+    buffer at t, (H, W) bool), or None; ``warp`` the feature's deformation at t (frame pixels ->
+    frame pixels, :func:`mcflow.cues.deform.frame_mapping`) that its cues are deformed with, or None.
     """
 
     feature: str
@@ -40,6 +41,7 @@ class FeatureCues:
     lines: Polylines = field(default_factory=Polylines)
     holes: list[np.ndarray] = field(default_factory=list)
     hidden: np.ndarray | None = None
+    warp: object = None
 
     @property
     def empty(self) -> bool:
@@ -59,6 +61,11 @@ def edge_at(ft: FeatureTrack, tau: float, spacing: float = 3.0):
     return feature_edge(sub, 1, spacing=spacing)
 
 
+def _deformed(contour: np.ndarray, warp) -> np.ndarray:
+    """A feature's outline (frame pixels) as its deformation ``warp`` moves it (None: as it is)."""
+    return contour if warp is None else np.asarray(warp(np.asarray(contour, np.float64)), np.float32)
+
+
 def _behind(points: np.ndarray, last_two: np.ndarray) -> np.ndarray:
     """(N,) bool: points not ahead of ``last_two[1]`` (the centroid now) along the motion from
     ``last_two[0]`` (the centroid a frame ago)."""
@@ -70,7 +77,7 @@ def _behind(points: np.ndarray, last_two: np.ndarray) -> np.ndarray:
 
 
 def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: float = 1.0, *,
-               depth=None, occlusion: OcclusionSet | None = None) -> list[FeatureCues]:
+               depth=None, occlusion: OcclusionSet | None = None, deform: dict | None = None) -> list[FeatureCues]:
     """The cues of frame ``t``, one group per feature with any, furthest feature first.
 
     Parameters
@@ -84,7 +91,11 @@ def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: floa
         mapping, 0 = nearest; None: every feature at depth 0.
     occlusion : :class:`mcflow.vision.occlusion_buffer.OcclusionSet` (the ``occlusion`` node), or None:
         each feature's cues are hidden where its occlusion buffer holds an occluder at ``t``.
+    deform : ``{feature: map}``, each feature's deformation at ``t`` (frame pixels -> frame pixels,
+        :func:`mcflow.cues.deform.frame_mapping`; None or absent: not deformed), or None. A
+        feature's cues are deformed with it, and hidden inside the deformed outlines.
     """
+    deform = deform or {}
     t_img = min(int(t), tracks.frames - 1)
     to_image = np.linalg.inv(np.asarray(tracks.homographies[t_img], np.float64))
     st, gh, ec = style.streak, style.ghost, style.echo
@@ -126,11 +137,11 @@ def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: floa
             d[2][:, 3] *= opacity
             for c in lines.colors:
                 c[:, 3] *= opacity
-        fc = FeatureCues(name, int(depth.get(name, 0)), d, lines)
+        fc = FeatureCues(name, int(depth.get(name, 0)), d, lines, warp=deform.get(name))
         if fc.empty:
             continue
         mine = depth.get(name, 0)
-        fc.holes = [other.contour(min(t, len(other) - 1), tracks.homographies[t_img])
+        fc.holes = [_deformed(other.contour(min(t, len(other) - 1), tracks.homographies[t_img]), deform.get(oname))
                     for oname, other in tracks.features.items() if depth.get(oname, 0) <= mine]
         if occlusion is not None:
             fc.hidden = occlusion.hidden(name, t_img)

@@ -39,15 +39,22 @@ def squash_stretch(points: np.ndarray, basis: CurveBasis, k: float) -> np.ndarra
     return basis.to_world(rs @ stretch_matrix(k).T)
 
 
-def impact_squash(points: np.ndarray, basis: CollisionBasis, k: float) -> np.ndarray:
+def impact_squash(points: np.ndarray, basis: CollisionBasis, k: float, *, centre: float | None = None,
+                  low: float | None = None) -> np.ndarray:
     """The collision deformation: squashed by ``1/k`` along the plane's normal and stretched by
     ``k`` along the plane (area kept), then shifted along the normal so the deformed feature's edge
-    touches the plane (its lowest point at height 0)."""
+    touches the plane: its lowest point, at height ``low`` above the plane, goes to height 0.
+
+    ``centre`` (along the plane) and ``low`` are the feature's own; by default the points' mean
+    and lowest height, for points that are the feature's outline.
+    """
     ah = basis.to_basis(points)
-    centre = ah.mean(axis=0) if len(ah) else np.zeros(2)
-    low = ah[:, 1].min() if len(ah) else 0.0
+    if centre is None:
+        centre = float(ah[:, 0].mean()) if len(ah) else 0.0
+    if low is None:
+        low = float(ah[:, 1].min()) if len(ah) else 0.0
     out = np.empty_like(ah)
-    out[:, 0] = centre[0] + k * (ah[:, 0] - centre[0])
+    out[:, 0] = centre + k * (ah[:, 0] - centre)
     out[:, 1] = (ah[:, 1] - low) / k
     return basis.to_world(out)
 

@@ -8,30 +8,10 @@ from typing import Any, Literal
 from ..op import Frame, Frames, Style, node
 from .kinds import Collisions, DepthCodes, Occlusion, Tracks
 
-_MESHES: dict = {}
-_MOTIONS: dict = {}
-
-
 def _mesh(width: int, height: int):
-    """One warp mesh per frame size, kept for the life of the process (one GL context)."""
-    if (width, height) not in _MESHES:
-        from ..render.warp import WarpMesh
+    from ..render.warp import shared_mesh
 
-        _MESHES[(width, height)] = WarpMesh(width, height)
-    return _MESHES[(width, height)]
-
-
-def _motions(track, collisions) -> dict:
-    """Each feature's :class:`mcflow.cues.deform.FeatureMotion`, made once per tracks value."""
-    from ..cues.deform import FeatureMotion
-
-    key = (id(track), id(collisions))
-    if _MOTIONS.get("key") != key:
-        found = collisions.features if collisions is not None else {}
-        _MOTIONS.clear()
-        _MOTIONS.update(key=key, refs=(track, collisions), motions={
-            name: FeatureMotion.of(ft, found.get(name, ())) for name, ft in track.features.items()})
-    return _MOTIONS["motions"]
+    return shared_mesh(width, height)
 
 
 def _with_edges(mask):
@@ -87,42 +67,34 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
     cells = cut_cells(frames, track, t, depth=depth, occlusion=occlusion, margin=getattr(background, "margin", 0))
     warp = in_front = None
     if deform.mode != "none":
-        from ..cues.deform import frame_mapping
+        from ..cues.deform import frame_mapping, motions_of
 
         h, w = frames.shape[:2]
-        mesh, motions = _mesh(w, h), _motions(track, collisions)
+        mesh, motions = _mesh(w, h), motions_of(track, collisions)
 
         def warp(cell):
-            """The cell as it is where the deformation moves nothing (below v_min), else its
-            tracked outline alone (the plate's margin ring round it is background, which a warp
-            would carry along as a halo) on the warp mesh."""
-            import numpy as np
-
-            from ..render.cells import outline_only
-            from ..render.warp import grid
+            from ..render.cells import deformed
 
             ft = track.features[cell.feature]
             moved = frame_mapping(ft, cell.to_reference, t, motions[cell.feature], deform)
-            verts = grid(cell.rgba.shape[1], cell.rgba.shape[0])[0] + (cell.x0, cell.y0)
-            dst = moved(verts)         # the mesh's vertices moved (draw makes the same mesh)
-            if np.max(np.abs(dst - verts)) < 0.25:
-                return cell.x0, cell.y0, cell.rgba
-            return mesh.draw(outline_only(cell, ft.contour(t, cell.to_reference)), lambda _: dst,
-                             origin=(cell.x0, cell.y0))
+            return deformed(cell, ft.contour(t, cell.to_reference), moved, mesh)
 
         if occlusion is not None:
             def in_front(cell, covered):
                 """The occlusion buffer, followed on by colour where the warped cell now reaches or
-                its own cell did, where the frame shows the static world (a wrong template on the
-                feature's own blur would paste the undeformed feature back), with the occluders' own
-                edges."""
+                its own cell did, over what never moved, where the frame shows the static world (a
+                wrong template on the feature's own blur would paste the undeformed feature back),
+                with the occluders' own edges."""
                 from ..vision.occluders import colour_distance, extend
 
                 held = occlusion.buffer.get(cell.feature)
                 if held is None or t >= len(held) or held[t].empty:
                     return None
                 mask = held[t].full((w, h))
-                core = (mask | extend(mask, frames, plate, covered)) & (colour_distance(frames, plate) <= 20.0)
+                # followed on only over what nothing was ever seen to cross (a frame pixel near the
+                # plate where a feature passed is the faint fringe of its blur, not an occluder)
+                more = extend(mask, frames, plate, covered, seen=occlusion.ever_moved(t, track.homographies))
+                core = (mask | more) & (colour_distance(frames, plate) <= 20.0)
                 return _with_edges(core) & covered
 
     return composite_cells(plate, cells, layer, frames, warp=warp, in_front=in_front)

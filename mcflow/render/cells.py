@@ -23,7 +23,6 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from ..vision.polygons import polygon_mask
 from .composite import over, premultiply
 
 SUPERSAMPLE = 8      # matte samples per pixel, per axis
@@ -74,21 +73,23 @@ def matte(contour: np.ndarray, size: tuple[int, int]) -> tuple[int, int, np.ndar
     return x0, y0, alpha
 
 
-def _hole_matte(contour: np.ndarray, size: tuple[int, int], margin: float) -> tuple[int, int, np.ndarray] | None:
-    """The matte of a cell that carries the plate's hole round its feature: the contour's pixels
-    grown by ``margin`` as the plate grew them, and one pixel more, all opaque (its edge falls where
-    the plate is the frame, so it needs no softening); ``(x0, y0, alpha)`` as :func:`matte`."""
-    c = np.asarray(contour, np.float64).reshape(-1, 2)
-    if len(c) < 3 or not np.all(np.isfinite(c)):
+def _hole_matte(ft, t: int, homographies, size: tuple[int, int], margin: float) -> tuple[int, int, np.ndarray] | None:
+    """The matte of a cell that carries the plate's hole round its feature: the feature's pixels
+    swept by its motion blur (:func:`mcflow.vision.plate.swept_mask`) grown by ``margin`` as the
+    plate grew them, and one pixel more, all opaque (its edge falls where the plate is the frame,
+    so it needs no softening); ``(x0, y0, alpha)`` as :func:`matte`."""
+    from ..vision.plate import swept_mask
+
+    inside = swept_mask(ft, t, homographies, size)
+    box = cv2.boundingRect(inside.astype(np.uint8))
+    if box[2] == 0:
         return None
     w, h = size
     m = int(np.ceil(margin)) + 1
-    x0, y0 = max(int(np.floor(c[:, 0].min())) - m - 1, 0), max(int(np.floor(c[:, 1].min())) - m - 1, 0)
-    x1, y1 = min(int(np.ceil(c[:, 0].max())) + m + 2, w), min(int(np.ceil(c[:, 1].max())) + m + 2, h)
-    if x1 <= x0 or y1 <= y0:
-        return None
-    inside = polygon_mask(c - [x0, y0], (x1 - x0, y1 - y0)).astype(np.uint8)
-    alpha = cv2.dilate(inside, np.ones((2 * m + 1, 2 * m + 1), np.uint8)) * np.uint8(255)
+    x0, y0 = max(box[0] - m - 1, 0), max(box[1] - m - 1, 0)
+    x1, y1 = min(box[0] + box[2] + m + 1, w), min(box[1] + box[3] + m + 1, h)
+    part = inside[y0:y1, x0:x1].astype(np.uint8)
+    alpha = cv2.dilate(part, np.ones((2 * m + 1, 2 * m + 1), np.uint8)) * np.uint8(255)
     return (x0, y0, alpha) if alpha.any() else None
 
 
@@ -102,9 +103,10 @@ def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, 
     depth : :class:`mcflow.depth.model.DepthOrder` or ``{feature: code}`` (0 nearest), or None.
     occlusion : :class:`mcflow.vision.occlusion_buffer.OcclusionSet`, or None: the pixels in front
         of each feature leave its matte and go back on top.
-    margin : px the matte reaches beyond the tracked contour: the margin the background plate
-        removed round each feature (``background.margin``), so what the tracked outline missed of
-        the feature (its true edge, its motion blur) is in the cell and moves with it.
+    margin : px the matte reaches beyond the tracked contour swept by its motion blur: the margin
+        the background plate removed round each feature (``background.margin``), so what the
+        tracked outline missed of the feature (its true edge, its blur) is in the cell and moves
+        with it.
     """
     img = np.asarray(frame)
     h, w = img.shape[:2]
@@ -116,7 +118,7 @@ def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, 
         if t >= len(ft):
             continue
         contour = ft.contour(t, hom)
-        cut = matte(contour, (w, h)) if margin <= 0 else _hole_matte(contour, (w, h), margin)
+        cut = matte(contour, (w, h)) if margin <= 0 else _hole_matte(ft, t, tracks.homographies, (w, h), margin)
         if cut is None:
             continue
         x0, y0, alpha = cut
@@ -152,6 +154,23 @@ def outline_only(cell: Cell, contour: np.ndarray) -> np.ndarray:
     return ((cell.rgba.astype(np.uint16) * alpha + 127) // 255).astype(np.uint8)
 
 
+def deformed(cell: Cell, contour: np.ndarray, moved, mesh) -> tuple[int, int, np.ndarray] | None:
+    """A cell as its feature's deformation ``moved`` (frame pixels -> frame pixels, or None: no
+    deformation) draws it, for :func:`composite_cells`' ``warp``: as it is where the map moves none
+    of its mesh's vertices by a quarter pixel (below v_min the output is the input), else its
+    tracked ``contour`` alone (:func:`outline_only`) on the warp ``mesh``
+    (:class:`mcflow.render.warp.WarpMesh`)."""
+    from .warp import grid
+
+    if moved is None:
+        return cell.x0, cell.y0, cell.rgba
+    verts = grid(cell.rgba.shape[1], cell.rgba.shape[0])[0] + (cell.x0, cell.y0)
+    dst = moved(verts)         # the mesh's vertices moved (draw makes the same mesh)
+    if np.max(np.abs(dst - verts)) < 0.25:
+        return cell.x0, cell.y0, cell.rgba
+    return mesh.draw(outline_only(cell, contour), lambda _: dst, origin=(cell.x0, cell.y0))
+
+
 def composite_cells(plate: np.ndarray, cells: list[Cell], layer: np.ndarray | None, frame: np.ndarray,
                     warp=None, in_front=None) -> np.ndarray:
     """The frame rebuilt: ``plate``, the ``cells`` in order (furthest first), the premultiplied cue
@@ -163,14 +182,11 @@ def composite_cells(plate: np.ndarray, cells: list[Cell], layer: np.ndarray | No
     outline, so what goes on top is then also ``in_front(cell, covered)`` where given: (H, W) bool
     of the frame (or None), what stands in front of the feature where its warped cell now covers
     the frame or its own cell did (``covered``, (H, W) bool: what it uncovers shows the plate,
-    resampled from other frames, which an occluder's own pixels must not give way to). The cue layer hides each feature's cues inside its
-    undeformed outline only, so with ``warp`` the cells go over the layer (a feature in front of
-    its own cues, as the paper has its deformation cell in front of its augmentation cell; the
-    cues of a nearer feature then pass behind a deformed further one too).
+    resampled from other frames, which an occluder's own pixels must not give way to). The cue
+    layer's cues are hidden inside the features as deformed by the same map
+    (:func:`mcflow.cues.frame.frame_cues`), so it goes over the cells either way.
     """
     out = np.array(plate, np.uint8, copy=True)
-    if warp is not None and layer is not None:
-        out = over(layer, out)
     covers = []
     for c in cells:
         covered = None
@@ -188,7 +204,7 @@ def composite_cells(plate: np.ndarray, cells: list[Cell], layer: np.ndarray | No
         region = out[c.box]
         region[...] = over(c.rgba, region)
         covers.append(None)
-    if layer is not None and warp is None:
+    if layer is not None:
         out = over(layer, out)
     src = np.asarray(frame)
     for c, covered in zip(cells, covers):

@@ -10,7 +10,7 @@ from .composite import over_layers
 from .layer import CueLayer
 
 
-def draw_cues(layer: CueLayer, groups) -> np.ndarray:
+def draw_cues(layer: CueLayer, groups, mesh=None) -> np.ndarray:
     """Draw per-feature cue groups into one premultiplied RGBA layer.
 
     Parameters
@@ -19,14 +19,16 @@ def draw_cues(layer: CueLayer, groups) -> np.ndarray:
     groups : iterable of objects with ``lines`` (``.packed()`` -> the arguments of
         :meth:`CueLayer.lines`), ``discs`` (centres, radii, colours), ``holes`` (list of (N, 2)
         frame pixel contours) and ``hidden`` ((H, W) bool or None: the occlusion buffer), furthest
-        first (:func:`mcflow.cues.frame.frame_cues`).
+        first (:func:`mcflow.cues.frame.frame_cues`); a group's ``warp`` (or None), its feature's
+        deformation, is drawn with ``mesh``.
+    mesh : :class:`mcflow.render.warp.WarpMesh` of the frame's size, or None: groups are not warped.
 
     Returns
     -------
     (H, W, 4) uint8 premultiplied RGBA. Ghost lines are composited "over"; streak discs are a
     swept brush (per-channel maximum), so a streak's opacity is its discs' own, however densely
-    they overlap; a group's pixels inside its holes and where it is hidden are cleared before it
-    is stacked.
+    they overlap; a group is warped by its feature's deformation, then its pixels inside its holes
+    and where it is hidden are cleared before it is stacked.
     """
     h, w = layer.height, layer.width
     out = None
@@ -37,6 +39,8 @@ def draw_cues(layer: CueLayer, groups) -> np.ndarray:
         layer.lines(*g.lines.packed())
         layer.discs(*g.discs, blend="max")
         img = layer.read(buf)
+        if mesh is not None and getattr(g, "warp", None) is not None:
+            img = mesh.warp_layer(img, g.warp)
         if g.holes:
             polys = [np.round(np.asarray(c, np.float64) * 4).astype(np.int32) for c in g.holes]
             for poly in polys:   # one at a time: fillPoly of several fills where they overlap even-odd

@@ -51,6 +51,25 @@ class WarpMesh:
         self._target = Target(self.ctx, width, height, 0, "warp mesh")
         self._program = load_program("warp_mesh", ctx=self.ctx)
 
+    def warp_layer(self, layer: np.ndarray, moved: Callable[[np.ndarray], np.ndarray], *,
+                   step: float = STEP) -> np.ndarray:
+        """A frame-sized premultiplied RGBA ``layer`` warped whole by ``moved`` (frame pixels ->
+        frame pixels): only the box of its non-empty pixels is meshed. (H, W, 4) uint8."""
+        import cv2
+
+        out = np.zeros_like(layer)
+        bx, by, bw, bh = cv2.boundingRect(np.ascontiguousarray(layer[..., 3]))
+        if bw == 0:
+            return out
+        h, w = layer.shape[:2]         # one empty pixel round it: the bilinear edge fades to nothing
+        x0, y0 = max(bx - 1, 0), max(by - 1, 0)
+        x1, y1 = min(bx + bw + 1, w), min(by + bh + 1, h)
+        got = self.draw(layer[y0:y1, x0:x1], moved, origin=(x0, y0), step=step)
+        if got is not None:
+            gx, gy, rgba = got
+            out[gy:gy + rgba.shape[0], gx:gx + rgba.shape[1]] = rgba
+        return out
+
     def draw(self, cell: np.ndarray, moved: Callable[[np.ndarray], np.ndarray], *,
              origin: tuple[int, int] = (0, 0), step: float = STEP) -> tuple[int, int, np.ndarray] | None:
         """Warp one cell.
@@ -105,3 +124,13 @@ class WarpMesh:
 
     def release(self) -> None:
         self._target.release()
+
+
+_SHARED: dict = {}
+
+
+def shared_mesh(width: int, height: int) -> WarpMesh:
+    """One :class:`WarpMesh` per frame size, kept for the life of the process (one GL context)."""
+    if (width, height) not in _SHARED:
+        _SHARED[(width, height)] = WarpMesh(width, height)
+    return _SHARED[(width, height)]

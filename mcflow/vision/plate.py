@@ -298,12 +298,38 @@ def _choose(t, frame, hole, box, future, past_file, reach) -> Patch:
     return Patch(x0, y0, sel.copy(), np.where(sel[..., None], image, 0).astype(np.uint8), int(missing.sum()), used)
 
 
+SWEEP_STEP = 2.0     # px between the outlines a moving feature's sweep is filled with
+
+
 def feature_mask(tracks, t: int, size: tuple[int, int]) -> np.ndarray:
-    """(H, W) bool: where frame ``t`` shows any tracked feature (its contour in ``t``'s pixels)."""
+    """(H, W) bool: where frame ``t`` shows any tracked feature (:func:`swept_mask` of each)."""
+    out = np.zeros((size[1], size[0]), bool)
+    for ft in tracks.features.values():
+        out |= swept_mask(ft, t, tracks.homographies, size)
+    return out
+
+
+def swept_mask(ft, t: int, homographies: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    """(H, W) bool: where frame ``t`` shows feature ``ft``: its contour in ``t``'s pixels, swept
+    over the frame's exposure (half a frame either side at most, on its image path to the
+    neighbouring frames' outlines), so a fast feature's motion blur is part of it."""
     from .polygons import polygon_mask
 
     out = np.zeros((size[1], size[0]), bool)
-    hom = np.asarray(tracks.homographies[t], np.float64)
-    for ft in tracks.features.values():
-        out |= np.asarray(polygon_mask(ft.contour(t, hom), size), bool)
+    hom = np.asarray(homographies, np.float64)
+    n = min(len(ft), len(hom))
+    if t >= n:
+        return out
+    here = np.asarray(ft.contour(t, hom[t]), np.float64)
+    out |= np.asarray(polygon_mask(here, size), bool)
+    for k in (t - 1, t + 1):
+        if not 0 <= k < n:
+            continue
+        there = np.asarray(ft.contour(k, hom[k]), np.float64)
+        reach = 0.5 * float(np.max(np.hypot(*(there - here).T)))
+        if not np.isfinite(reach):
+            continue
+        steps = min(int(np.ceil(reach / SWEEP_STEP)), 32)
+        for j in range(1, steps + 1):
+            out |= np.asarray(polygon_mask(here + (0.5 * j / steps) * (there - here), size), bool)
     return out

@@ -141,3 +141,45 @@ def test_drag_trails_and_inertia_runs_on_along_the_path():
     stopping = np.tile([-2.0, 0.0], (len(disc), 1))                 # decelerating: the acceleration points back
     on = drag(disc, stopping, basis, mass, rigidity)                # inertia: the acceleration for the rate
     assert np.allclose(on[:, 0] - disc[:, 0], mass * ((2 / np.pi) * np.arctan(2.0)) ** rigidity)  # runs on
+
+
+@pytest.mark.parametrize("mode", ["drag", "inertia"])
+def test_a_feature_that_starts_and_stops_lags_or_runs_on_as_eq_9_says(mode):
+    """A disc tracked along a straight path that eases in and out (smoothstep over 40 frames):
+    every point is moved along the path by Eq. (9) of its rate, against it; drag trails the motion
+    throughout, inertia makes the starting disc lag and the stopping one overshoot."""
+    from mcflow.cues.deform import FeatureMotion, frame_mapping
+    from mcflow.cues.options import DeformStyle
+
+    from .builders import circle_track
+
+    n, dist = 41, 240.0
+    u = np.arange(n) / (n - 1)
+    path = np.c_[40 + dist * (3 * u ** 2 - 2 * u ** 3), 100 + 0 * u]
+    ft = circle_track(path, radius=15.0)
+    mass, rigidity = 10.0, 1.5
+    style = DeformStyle(mode, 0.5, 3.0, 25.0, 1.5, mass, rigidity)
+    motion = FeatureMotion.of(ft)
+    seen = {"start": 0, "stop": 0}
+    for t in range(2, n - 2):
+        velocity = dist * (6 * u[t] - 6 * u[t] ** 2) / (n - 1)           # px/frame, analytic
+        accel = dist * (6 - 12 * u[t]) / (n - 1) ** 2                    # px/frame^2
+        if velocity < 0.5:
+            continue
+        contour = ft.contour(t).astype(np.float64)
+        moved = frame_mapping(ft, np.eye(3), t, motion, style)
+        offset = moved(contour) - contour
+        rate = velocity if mode == "drag" else accel
+        want = -mass * ((2 / np.pi) * np.arctan(abs(rate))) ** rigidity * np.sign(rate)
+        assert np.allclose(offset[:, 1], 0.0, atol=1e-6), "the offset is along the path"
+        assert np.all(np.abs(offset[:, 0] - want) <= 0.1 * abs(want) + 1e-6), (t, offset[:, 0].mean(), want)
+        if mode == "drag":
+            assert np.all(offset[:, 0] < 0), "drag trails the motion"
+        elif accel > 0.05:
+            seen["start"] += 1
+            assert np.all(offset[:, 0] < 0), "a starting feature's points lag"
+        elif accel < -0.05:
+            seen["stop"] += 1
+            assert np.all(offset[:, 0] > 0), "a stopping feature's points run on"
+    if mode == "inertia":
+        assert seen["start"] >= 10 and seen["stop"] >= 10

@@ -7,10 +7,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 
 from mcflow.cli import main
+from mcflow.cues.deform import frame_mapping, motions_of
+from mcflow.cues.options import DeformStyle
 from mcflow.engine.run import Runner
 from mcflow.engine.store import Store
 from mcflow import load_graph
@@ -25,7 +28,7 @@ def demo(tmp_path_factory):
     store = Store(tmp_path_factory.mktemp("cache"))
     g = load_graph(DEMO, SETS)
     runner = Runner(g, store)
-    runner.run(["render"])
+    runner.run(["render", "collisions"])
     return runner, g
 
 
@@ -41,6 +44,9 @@ def test_demo_cues_trail_the_ball_on_its_real_path(demo):
     style = g.style
     half = 0.5 * max(float(style["streak"]["width"]), float(style["ghost"]["thickness"]))
     duration = int(style["streak"]["duration"])
+    track = runner.value("track")
+    motion = motions_of(track, runner.value("collisions"))["ball"]
+    deform = DeformStyle.from_section(style["deform"])
     drawn = 0
     for t in range(2, len(layer)):
         a = layer.get(t)[..., 3]
@@ -62,9 +68,13 @@ def test_demo_cues_trail_the_ball_on_its_real_path(demo):
         # on the ball's real path over the streak's duration (within the ball's radius + stroke)
         d = np.min(np.linalg.norm(p[:, None, :] - past[None, :, :], axis=2), axis=1)
         assert np.percentile(d, 99) <= radius + half + 2.0, (t, np.percentile(d, 99))
-        # never over the ball itself
-        inside = np.linalg.norm(p - centre[t], axis=1) < radius - 2.0
-        assert not inside.any(), t
+        # never over the ball itself, as the demo's squash and stretch deforms it (its cues with it)
+        hom = track.homographies[t]
+        outline = track.features["ball"].contour(t, hom).astype(np.float64)
+        moved = frame_mapping(track.features["ball"], hom, t, motion, deform)
+        outline = (outline if moved is None else moved(outline)).astype(np.float32)
+        depth = np.array([cv2.pointPolygonTest(outline, (float(x), float(y)), True) for x, y in p])
+        assert not (depth > 2.0).any(), (t, float(depth.max()))
     assert drawn >= 0.6 * (len(layer) - 2), f"cues drawn in only {drawn} frames"
 
 

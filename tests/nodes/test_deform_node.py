@@ -63,7 +63,8 @@ def test_below_v_min_nothing_moves_and_in_flight_the_area_is_kept(tmp_path):
     moved_frames = 0
     for t in range(60):
         contour = ft.contour(t, track.homographies[t]).astype(np.float64)
-        out = frame_mapping(ft, track.homographies[t], t, motion, style)(contour)
+        moved = frame_mapping(ft, track.homographies[t], t, motion, style)
+        out = contour if moved is None else moved(contour)
         assert _area(out) == pytest.approx(_area(contour), rel=0.02), f"frame {t}"
         moved_frames += int(np.max(np.hypot(*(out - contour).T)) > 1.0)
     assert moved_frames >= 20, "the ball should be squashed or stretched in a third of the frames or more"
@@ -86,14 +87,14 @@ def test_at_each_bounce_the_ball_squashes_against_the_floor(tmp_path):
         t = int(round(b))
         hom = track.homographies[t]
         contour = ft.contour(t, hom).astype(np.float64)
-        out = frame_mapping(ft, hom, t, motion, style)(contour)
+        out = frame_mapping(ft, hom, t, motion, style)(contour)   # the ball moves fast at a bounce
         # the floor in frame t's pixels, from the collision's own plane (contact point, normal)
         c = min(cols.features["ball"], key=lambda c: abs(c.t - b))
         contact = np.array([c.x, c.y]) - c.impact * np.asarray(c.normal)
         img_contact = np.linalg.solve(hom, np.r_[contact, 1.0])
         img_contact = img_contact[:2] / img_contact[2]
         lowest = out[:, 1].max()
-        assert abs(lowest - img_contact[1]) <= 1.5, f"bounce {b:.2f}: edge {lowest:.2f}, floor {img_contact[1]:.2f}"
+        assert abs(lowest - img_contact[1]) <= 1.0, f"bounce {b:.2f}: edge {lowest:.2f}, floor {img_contact[1]:.2f}"
         width, height = np.ptp(out[:, 0]), np.ptp(out[:, 1])
         assert width > 1.1 * height, f"bounce {b:.2f}: not squashed ({width:.1f} x {height:.1f})"
 

@@ -4,10 +4,7 @@ written on failure; MCFLOW_UPDATE_GOLDEN=1 rewrites them)."""
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
 
-import cv2
 import numpy as np
 import pytest
 
@@ -17,9 +14,10 @@ from mcflow.cues.options import CueStyle
 from mcflow.render.cues import draw_cues
 from mcflow.render.layer import CueLayer
 from mcflow.style import resolve
+
+from .goldens import check_golden
 from tests.cues.builders import circle_track, line_section, selection, track_set
 
-GOLDEN = Path(__file__).with_name("golden")
 STREAK = {"width": 8.0, "duration": 32, "color": [1.0, 1.0, 1.0], "opacity": 0.8, "size_decay": 0.0,
           "alpha_decay": 0.5, "spacing": 0.5, "secondary": 0, "jitter": 0.0}
 OFF = {"enabled": False, "interval": 2, "thickness": 2.0, "opacity": 0.5, "decay": 0.5, "speed_threshold": 0.5,
@@ -99,19 +97,7 @@ def test_golden_frames_of_presets(ctx, preset, tmp_path):
     style = CueStyle.from_style(resolve(load_style(preset), 30))
     with CueLayer(200, 120, ctx=ctx) as layer:
         img = draw_cues(layer, frame_cues(sel, tracks, 30, style))
-    path = GOLDEN / f"cues_{preset}.png"
-    if os.environ.get("MCFLOW_UPDATE_GOLDEN"):
-        cv2.imwrite(str(path), cv2.cvtColor(img, cv2.COLOR_RGBA2BGRA))
-    golden = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    assert golden is not None, f"missing {path}; rerun with MCFLOW_UPDATE_GOLDEN=1"
-    golden = cv2.cvtColor(golden, cv2.COLOR_BGRA2RGBA)
-    diff = np.abs(img.astype(np.int16) - golden).max(axis=2)
-    bad = diff > 2
-    if bad.mean() > 0.001 or diff.max() > 24:
-        out = tmp_path / f"cues_{preset}_diff.png"
-        cv2.imwrite(str(out), np.concatenate([img[..., 3], golden[..., 3], (diff * 8).clip(0, 255).astype(np.uint8)], 1))
-        pytest.fail(f"{preset}: {bad.sum()} pixels differ from the golden frame by > 2 levels (max {diff.max()}); "
-                    f"rendered | golden | diff x8: {out}")
+    check_golden(img, f"cues_{preset}", tmp_path, level=2, share=0.001, worst=24)
     assert img[..., 3].max() > 100, "the frame holds cues"
 
 

@@ -4,7 +4,7 @@ at load, before the params a test is about are looked at)."""
 from __future__ import annotations
 
 from mcflow.nodes import all_ops
-from mcflow.nodes.kinds import Camera, DepthCodes, Occlusion, Selection, Sections, SynthFrames, Trails, Tracks
+from mcflow.nodes.kinds import Camera, Collisions, DepthCodes, Occlusion, Selection, Sections, SynthFrames, Trails, Tracks
 from mcflow.op import Frames, takes
 
 # a frames source `src` and one producer of every other kind, none of them run by a load
@@ -17,9 +17,10 @@ PRODUCERS = ("  src: {op: solid}\n"
              "  sec: {op: sections, inputs: {trails: trl}}\n"
              "  sel: {op: select, inputs: {sections: sec}}\n"
              "  bg: {op: background, inputs: {frames: syn, track: trk}}\n"
-             "  occ: {op: occlusion, inputs: {frames: syn, track: trk, background: bg}}\n")
+             "  occ: {op: occlusion, inputs: {frames: syn, track: trk, background: bg}}\n"
+             "  col: {op: collisions, inputs: {track: trk}}\n")
 NODE_OF = {Frames: "src", SynthFrames: "syn", Camera: "cam", Tracks: "trk", DepthCodes: "dep", Trails: "trl",
-           Sections: "sec", Selection: "sel", Occlusion: "occ"}
+           Sections: "sec", Selection: "sel", Occlusion: "occ", Collisions: "col"}
 
 
 def wires(op_name: str) -> str:

@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from mcflow.vision.occlusion_buffer import Canvas, OcclusionBuffer, SparseMask
+from mcflow.vision.canvas import Canvas
+from mcflow.vision.occlusion_buffer import OcclusionBuffer, SparseMask
 from mcflow.vision.occluders import between, extend, grow_by_colour, occluder_template, smooth, stays_put
 
 H, W = 120, 200
