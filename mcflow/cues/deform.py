@@ -106,7 +106,10 @@ class Deformation:
         near = _nearest(motion, float(t))
         if near is None:
             return cls("squash", basis, reach, k=k)
-        f = collision_weight(float(np.hypot(*(basis.origin - (near.x, near.y)))), near.impact, style.extent)
+        # the frame the collision falls in (within half a frame) shows the contact itself: between
+        # frames a fast feature would otherwise never be seen against the plane
+        d = 0.0 if abs(float(t) - near.t) <= 0.5 else float(np.hypot(*(basis.origin - (near.x, near.y))))
+        f = collision_weight(d, near.impact, style.extent)
         if f >= 1.0:
             return cls("squash", basis, reach, k=k)
         speed = max(float(np.hypot(*near.v_in)), float(np.hypot(*near.v_out)))

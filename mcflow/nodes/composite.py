@@ -64,7 +64,10 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
     if plate.shape != frames.shape:
         raise ValueError(f"the background is {plate.shape[1]}x{plate.shape[0]} but the frame is "
                          f"{frames.shape[1]}x{frames.shape[0]}")
-    cells = cut_cells(frames, track, t, depth=depth, occlusion=occlusion, margin=getattr(background, "margin", 0))
+    # a deformed cell carries what stands in front of it as a hole, so there the occluding pixels
+    # must be the static world's (undeformed, a wrong one is pasted back where it was: no change)
+    cells = cut_cells(frames, track, t, depth=depth, occlusion=occlusion, margin=getattr(background, "margin", 0),
+                      plate=plate if deform.mode != "none" else None)
     warp = in_front = None
     if deform.mode != "none":
         from ..cues.deform import frame_mapping, motions_of
@@ -85,6 +88,7 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
                 its own cell did, over what never moved, where the frame shows the static world (a
                 wrong template on the feature's own blur would paste the undeformed feature back),
                 with the occluders' own edges."""
+                from ..render.cells import FRONT_TOLERANCE
                 from ..vision.occluders import colour_distance, extend
 
                 held = occlusion.buffer.get(cell.feature)
@@ -94,7 +98,7 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
                 # followed on only over what nothing was ever seen to cross (a frame pixel near the
                 # plate where a feature passed is the faint fringe of its blur, not an occluder)
                 more = extend(mask, frames, plate, covered, seen=occlusion.ever_moved(t, track.homographies))
-                core = (mask | more) & (colour_distance(frames, plate) <= 20.0)
+                core = (mask | more) & (colour_distance(frames, plate) <= FRONT_TOLERANCE)
                 return _with_edges(core) & covered
 
     return composite_cells(plate, cells, layer, frames, warp=warp, in_front=in_front)

@@ -23,9 +23,11 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ..vision.occluders import colour_distance
 from .composite import over, premultiply
 
 SUPERSAMPLE = 8      # matte samples per pixel, per axis
+FRONT_TOLERANCE = 20.0  # levels: how near the plate an occluding pixel is (the occluders' own tolerance)
 
 
 @dataclass(frozen=True)
@@ -93,7 +95,8 @@ def _hole_matte(ft, t: int, homographies, size: tuple[int, int], margin: float) 
     return (x0, y0, alpha) if alpha.any() else None
 
 
-def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, margin: float = 0.0) -> list[Cell]:
+def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, margin: float = 0.0,
+              plate: np.ndarray | None = None) -> list[Cell]:
     """Every tracked feature of frame ``t`` as a :class:`Cell`, furthest first.
 
     Parameters
@@ -107,6 +110,9 @@ def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, 
         the background plate removed round each feature (``background.margin``), so what the
         tracked outline missed of the feature (its true edge, its blur) is in the cell and moves
         with it.
+    plate : (H, W, 3) uint8, the background plate of frame t, or None: where given, an occluding
+        pixel must look like it (an occluder is part of the static world, which the plate shows):
+        one that does not is the feature's own (a template on its blur) and stays in its cell.
     """
     img = np.asarray(frame)
     h, w = img.shape[:2]
@@ -128,6 +134,8 @@ def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, 
         if occlusion is not None and name in occlusion.front:
             whole = occlusion.in_front(name, t)
             front = whole[box]
+            if plate is not None and front.any():
+                front = front & (colour_distance(img[box], np.asarray(plate)[box]) <= FRONT_TOLERANCE)
             behind = occlusion.texture_behind(name, t)
             known = behind is not None and len(behind) == int(whole.sum())
             if known and front.any():
