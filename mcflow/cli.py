@@ -12,6 +12,8 @@ from . import __version__
 from .commands.common import UserError
 
 USER_ERROR = 2
+# the scene kinds of `mcflow synth` (mcflow.synth.SCENE_KINDS, not imported: the CLI starts light)
+SCENES = ("bounce", "pendulum", "crossing", "twins", "grow", "exit")
 
 
 def _size(text: str) -> int:
@@ -95,9 +97,11 @@ def _parser() -> argparse.ArgumentParser:
                    "and entry count.")
     command("ops", help="list the ops and their params", description="List the ops and their params.")
     y = command("synth", help="write a synthetic clip with its outlines and ground truth",
-                       description="Write a synthetic clip (bounce, pendulum, crossing) as video, with the frame-0 "
-                       "outlines as JSON (for `track`) and the exact ground truth as JSON.")
-    y.add_argument("scene", choices=("bounce", "pendulum", "crossing"))
+                       description="Write a synthetic clip as video, with the frame-0 outlines as JSON (for "
+                       "`track`) and the exact ground truth as JSON. Scenes: bounce, pendulum, crossing; and, hard "
+                       "to track: twins (two identical balls that cross, among four objects), grow (a box growing "
+                       "threefold as it turns), exit (a ball that leaves the frame and comes back).")
+    y.add_argument("scene", choices=SCENES)
     y.add_argument("-o", "--output", default="clip.mp4", help="video file, or a folder for PNG frames")
     y.add_argument("--outlines", default="outlines.json", help="outlines JSON to write")
     y.add_argument("--truth", default=None, help="ground-truth JSON to write (optional)")

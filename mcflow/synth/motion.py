@@ -28,6 +28,7 @@ class FeatureSpec:
     depth: int          # 0 = nearest
     pattern: str        # texture pattern, see textures.feature_texture
     hues: tuple[float, float, float]
+    look: int = -1      # index of the feature whose texture this one shares (a twin); -1: its own
 
 
 def clip_phase(t: np.ndarray, frames: int) -> np.ndarray:

@@ -17,15 +17,15 @@ import cv2
 import numpy as np
 
 from . import post as _post
-from .motion import KIND_MODELS, camera_path, clip_phase
+from .hard import KIND_MODELS
+from .motion import camera_path, clip_phase
 from .textures import TEX_SCALE, bounding_radius, feature_texture, hsv_rgb, render_world, shape_sdf
 from .truth import Truth
 
-SCENE_KINDS: tuple[str, ...] = ("bounce", "pendulum", "crossing")
+SCENE_KINDS: tuple[str, ...] = tuple(KIND_MODELS)
 CAMERAS: tuple[str, ...] = ("static", "pan", "panzoom")
 
-# Independent random streams, drawn from SeedSequence([seed, stream]).
-_MOTION, _WORLD, _TEXTURE, _OUTLINE, _NOISE = range(1, 6)
+_MOTION, _WORLD, _TEXTURE, _OUTLINE, _NOISE = range(1, 6)   # random streams: SeedSequence([seed, stream])
 
 
 @cache
@@ -54,9 +54,9 @@ def make_scene(kind: str, *, width: int = 640, height: int = 360, frames: int = 
 
     Parameters
     ----------
-    kind : one of :data:`SCENE_KINDS`: ``"bounce"`` (a ball bouncing on a floor),
-        ``"pendulum"`` (a bob in simple harmonic motion) or ``"crossing"`` (two objects whose
-        paths cross, the front one occluding the back one).
+    kind : one of :data:`SCENE_KINDS`: ``"bounce"`` (a ball bouncing on a floor), ``"pendulum"``
+        (a bob in simple harmonic motion), ``"crossing"`` (two objects whose paths cross, the front
+        one occluding the back one); and, hard to track (:mod:`.hard`): ``"twins"``, ``"grow"``, ``"exit"``.
     width, height : frame size in pixels (at least 32 each; odd sizes are fine).
     frames, fps : clip length in frames (>= 1) and frame rate (physics is in seconds).
     seed : non-negative integer; drives the world, the feature textures, small variations of the
@@ -173,7 +173,7 @@ class Scene:
     @cached_property
     def _textures(self) -> list[np.ndarray]:
         return [feature_texture(f.pattern, f.size, f.corner, f.hues,
-                                np.random.SeedSequence([self.seed, _TEXTURE, i]))
+                                np.random.SeedSequence([self.seed, _TEXTURE, i if f.look < 0 else f.look]))
                 for i, f in enumerate(self._specs)]
 
     # ------------------------------------------------------------------ geometry

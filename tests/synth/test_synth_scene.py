@@ -12,7 +12,7 @@ from mcflow.synth import CAMERAS, SCENE_KINDS, Scene, Truth, make_scene
 
 
 def test_kinds_and_cameras():
-    assert SCENE_KINDS == ("bounce", "pendulum", "crossing")
+    assert SCENE_KINDS == ("bounce", "pendulum", "crossing", "twins", "grow", "exit")
     assert CAMERAS == ("static", "pan", "panzoom")
 
 
@@ -42,7 +42,8 @@ def test_odd_sizes(kind):
     assert scene.mask(7).shape == (241, 321)
     assert scene.truth.center[scene.truth.features[0]].shape == (20, 2)
     front = [n for n in scene.truth.features if scene.truth.depth[n] == 0]
-    assert [scene.truth.visible[n].min() for n in front] == [1.0]
+    if kind != "exit":      # nothing hides the front feature (in `exit` it leaves the frame)
+        assert [scene.truth.visible[n].min() for n in front] == [1.0]
 
 
 def test_one_frame_clip():
@@ -212,3 +213,16 @@ def test_without_a_post_nothing_changes():
     assert not a.occluder_mask(20).any() and a.truth.post is None
     with pytest.raises(ValueError, match="post"):
         make_scene("bounce", post=[1.0, -2.0])
+
+
+def test_the_cli_and_the_op_offer_every_scene_kind():
+    import typing
+
+    from mcflow.cli import SCENES
+    from mcflow.nodes import all_ops
+
+    assert SCENES == SCENE_KINDS
+    op = all_ops()["synthetic"]
+    ann = op.params["scene"].annotation
+    assert tuple(typing.get_args(typing.get_args(ann)[0] if typing.get_origin(ann) is typing.Annotated else ann)) \
+        == SCENE_KINDS
