@@ -15,14 +15,16 @@ outline's extent along the velocity over the one across it, relative to the trac
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import trackbench as tb  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CLIP = ROOT.parent / "shared" / "data" / "pingpong_bounce"
@@ -102,10 +104,7 @@ def main() -> int:
     if res["flight_stretch_median"] is not None:
         print(f"in flight ({res['flight_frames']} frames >= 1.5 frames from a collision): stretch median "
               f"{res['flight_stretch_median']:.2f}, 90th percentile {res['flight_stretch_p90']:.2f}")
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(res, indent=1))
-    print(f"wrote {out}")
+    print(f"wrote {tb.write_json(Path(args.out), res)}")
     return 0
 
 

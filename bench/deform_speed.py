@@ -18,7 +18,6 @@ layer with a stroke along the feature's last 16 frames warped through the same m
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -30,6 +29,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import compose_speed as cs  # noqa: E402
+import trackbench as tb  # noqa: E402
 
 
 def _streak_layer(ft, hom, t: int) -> np.ndarray:
@@ -139,10 +139,7 @@ def main() -> int:
             cue = r.get("cue_warp_ms_per_frame")
             print(f"{one['scene']:>9}  {step:>12}  {r['vertices']:>13}  {r['ms_per_frame']:>8.1f}  "
                   f"{r['outline_error_px']:>16.3f}  {'-' if cue is None else f'{cue:.1f}':>17}")
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(res, indent=1))
-    print(f"wrote {out}")
+    print(f"wrote {tb.write_json(Path(args.out), res)}")
     return 0
 
 
