@@ -151,18 +151,6 @@ class Deformation:
         return pts + (self._own(near) - near)
 
 
-def deform_points(points: np.ndarray, t: int, motion: FeatureMotion, style: DeformStyle, track=None) -> np.ndarray:
-    """The deformed places of a feature's outline ``points`` at frame ``t`` (both (N, 2),
-    compensated): :class:`Deformation` fixed by those points, applied to them. ``track`` (the
-    feature's :class:`mcflow.vision.tracks.FeatureTrack`) gives ``drag`` and ``inertia`` their
-    points' rates."""
-    pts = np.asarray(points, np.float64).reshape(-1, 2)
-    if style.mode in ("drag", "inertia") and track is None:
-        raise ValueError(f"deform mode {style.mode!r} needs the feature's track for its points' rates")
-    found = Deformation.of(pts, track, t, motion, style)
-    return pts.copy() if found is None else found(pts)
-
-
 def _hull_area(pts: np.ndarray) -> float:
     import cv2
 

@@ -8,11 +8,6 @@ from typing import Any, Literal
 from ..op import Frame, Frames, Style, node
 from .kinds import Collisions, DepthCodes, Occlusion, Tracks
 
-def _mesh(width: int, height: int):
-    from ..render.warp import shared_mesh
-
-    return shared_mesh(width, height)
-
 
 def _with_edges(mask):
     """``mask`` grown by an occluder's anti-aliased edge and the comparison blur's reach (as the
@@ -71,9 +66,10 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
     warp = in_front = None
     if deform.mode != "none":
         from ..cues.deform import frame_mapping, motions_of
+        from ..render.warp import shared_mesh
 
         h, w = frames.shape[:2]
-        mesh, motions = _mesh(w, h), motions_of(track, collisions)
+        mesh, motions = shared_mesh(w, h), motions_of(track, collisions)
 
         def warp(cell):
             from ..render.cells import deformed
