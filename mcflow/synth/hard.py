@@ -10,19 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import motion
-from .motion import FeatureSpec, clip_phase
-
-
-def _path(opts: dict, name: str, tau: np.ndarray) -> np.ndarray:
-    """A straight path from ``NAME_path[0]`` to ``NAME_path[1]``, arched by ``NAME_arc`` px at
-    mid-clip, turning by ``NAME_spin`` radians; scale 1."""
-    (x0, y0), (x1, y1) = opts[f"{name}_path"]
-    out = np.empty(tau.shape + (4,))
-    out[..., 0] = x0 + (x1 - x0) * tau
-    out[..., 1] = y0 + (y1 - y0) * tau - opts[f"{name}_arc"] * np.sin(np.pi * tau)
-    out[..., 2] = opts[f"{name}_spin"] * tau
-    out[..., 3] = 1.0
-    return out
+from .motion import FeatureSpec, arched_path, clip_phase
 
 
 # ------------------------------------------------------------------------------- twins
@@ -69,7 +57,7 @@ class TwinsMotion:
         return ()
 
     def pose(self, index: int, t: np.ndarray) -> np.ndarray:
-        return _path(self.o, self.NAMES[index], clip_phase(t, self.frames))
+        return arched_path(self.o, self.NAMES[index], clip_phase(t, self.frames))
 
 
 # -------------------------------------------------------------------------------- grow
@@ -113,7 +101,7 @@ class GrowMotion:
 
     def pose(self, index: int, t: np.ndarray) -> np.ndarray:
         tau = clip_phase(t, self.frames)
-        out = _path(self.o, self.NAMES[index], tau)
+        out = arched_path(self.o, self.NAMES[index], tau)
         if index == 0:
             out[..., 3] = float(self.o["growth"]) ** tau
         return out
@@ -160,7 +148,7 @@ class ExitMotion:
     def pose(self, index: int, t: np.ndarray) -> np.ndarray:
         tau = clip_phase(t, self.frames)
         if index == 1:
-            return _path(self.o, "box", tau)
+            return arched_path(self.o, "box", tau)
         (y0, y1) = self.o["y"]
         out = np.empty(tau.shape + (4,))
         out[..., 0] = self.o["x0"] + self.o["reach"] * np.sin(np.pi * tau)

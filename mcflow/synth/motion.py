@@ -224,6 +224,18 @@ class PendulumMotion:
 
 # ----------------------------------------------------------------------------- crossing
 
+def arched_path(opts: dict, name: str, tau: np.ndarray) -> np.ndarray:
+    """Poses on a straight path from ``NAME_path[0]`` to ``NAME_path[1]``, arched by ``NAME_arc``
+    px at mid-clip, turning by ``NAME_spin`` radians over the clip; scale 1."""
+    (x0, y0), (x1, y1) = opts[f"{name}_path"]
+    out = np.empty(tau.shape + (4,))
+    out[..., 0] = x0 + (x1 - x0) * tau
+    out[..., 1] = y0 + (y1 - y0) * tau - opts[f"{name}_arc"] * np.sin(np.pi * tau)
+    out[..., 2] = opts[f"{name}_spin"] * tau
+    out[..., 3] = 1.0
+    return out
+
+
 def crossing_defaults(rng: np.random.Generator, width: int, height: int) -> dict:
     """Seeded default options of a crossing scene; paths cross at mid-clip."""
     unit = min(width, height)
@@ -269,11 +281,7 @@ class CrossingMotion:
     def pose(self, index: int, t: np.ndarray) -> np.ndarray:
         name = "ball" if index == 0 else "box"
         tau = clip_phase(t, self.frames)
-        (x0, y0), (x1, y1) = self.o[f"{name}_path"]
-        out = np.empty(tau.shape + (4,))
-        out[..., 0] = x0 + (x1 - x0) * tau
-        out[..., 1] = y0 + (y1 - y0) * tau - self.o[f"{name}_arc"] * np.sin(np.pi * tau)
-        out[..., 2] = self.o[f"{name}_spin"] * tau
+        out = arched_path(self.o, name, tau)
         out[..., 3] = 1.0 + (self.o[f"{name}_scale"] - 1.0) * tau
         return out
 
