@@ -6,10 +6,13 @@ outlines are the scenes' own frame-0 user polygons) and the six real clips of ``
 first fully visible frame). CSRT starts on the same polygon's bounding box at the same frame and
 runs forward, and backward to frame 0 when the outline frame is later.
 
-Per clip and feature: median/p95 centre error (px) vs GT centres on the frames that have GT,
-mean IoU (mcflow: its contour's filled polygon vs the GT mask; CSRT: its box vs the GT box; both
-also as box vs box), frames lost (centre error > max(20 px, GT box diagonal / 2), or CSRT's
-update() returned False) and runtime.
+Per clip and feature: median/p95 centre error (px) vs GT centres on the frames that have GT
+(mcflow: on the frames it does not flag ``lost``, where it reports no position), mean IoU (mcflow:
+its contour's filled polygon vs the GT mask; CSRT: its box vs the GT box; both also as box vs box),
+frames lost (centre error > max(20 px, GT box diagonal / 2), or CSRT's update() returned False, or
+mcflow flagged them lost), mcflow's flagged frames and its frames more than 50 px off while not
+flagged, and runtime. On scenes where a feature leaves the frame: how many frames after it is
+wholly out mcflow flags it lost, and how many after it is half back in view it is re-acquired.
 
     python bench/track_accuracy.py [--clips a,b] [--quick] [--out bench/results/track_accuracy.json]
 """
@@ -33,7 +36,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import trackbench as tb  # noqa: E402
 
 SYNTHETIC = {"synth_bounce": ("bounce", "pan"), "synth_pendulum": ("pendulum", "panzoom"),
-             "synth_crossing": ("crossing", "panzoom")}
+             "synth_crossing": ("crossing", "panzoom"), "synth_twins": ("twins", "panzoom"),
+             "synth_grow": ("grow", "pan"), "synth_exit": ("exit", "pan")}
 # Caveats of the real GT (from the data README) printed beside each clip's table.
 CAVEATS = {
     "pingpong_bounce": "GT auto (HSV threshold); frames 0-5 amodal circle fits, 6-8 visible part only; "
@@ -69,12 +73,21 @@ def feature_metrics(gt: tb.GroundTruth, mc: tb.McflowRun, name: str, csrt: tb.Cs
             centers, failed, boxes, seconds = csrt.centers, csrt.failed, csrt.boxes, csrt.seconds
             iou = None
         err = tb.center_errors(centers, gt.centers)
+        flagged = mc.lost.get(name) if method == "mcflow" else None
+        if flagged is not None:
+            err_all, err = err, np.where(flagged, np.nan, err)
+            failed = flagged
         lost = tb.lost_frames(err, gt.diag, failed)
         box_iou = tb.box_iou(boxes, gt.boxes)
         rec = {**tb.error_stats(err), "box_iou": tb.mean_or_none(box_iou),
                "iou": tb.mean_or_none(iou) if iou is not None else tb.mean_or_none(box_iou),
                "lost": int(lost.sum()), "gt_frames": int(gt.present.sum()), "seconds": seconds,
                "center_error": err, "lost_frames": np.flatnonzero(lost)}
+        if flagged is not None:
+            rec["flagged_lost"] = int(flagged.sum())
+            rec["off50"] = int(np.sum(np.nan_to_num(err, nan=0.0) > 50.0))
+            rec["off50_unflagged_of_all"] = int(np.sum(np.nan_to_num(err_all, nan=0.0) > 50.0))
+            rec["flagged_frames"] = np.flatnonzero(flagged)
         if vis is not None:
             rec["visible"] = tb.error_stats(np.where(vis >= 0.5, err, np.nan))
             rec["occluded"] = tb.error_stats(np.where(vis < 0.5, err, np.nan))
@@ -82,6 +95,24 @@ def feature_metrics(gt: tb.GroundTruth, mc: tb.McflowRun, name: str, csrt: tb.Cs
             rec["occluded_flag_frames"] = int(mc.occluded[name].sum())
         out[method] = rec
     return out
+
+
+def loss_latency(vis: np.ndarray, flagged: np.ndarray, outside: np.ndarray) -> dict:
+    """Frames from the first frame a feature is wholly out of the frame (visibility 0, its centre
+    outside the image) to the first frame it is flagged lost, and from the first frame it is at least
+    half back in view to the first frame it is not flagged; {} when it never leaves."""
+    gone = np.flatnonzero((vis == 0.0) & outside)
+    if len(gone) == 0:
+        return {}
+    out_at = int(gone[0])
+    flagged_after = np.flatnonzero(flagged[out_at:])
+    back = np.flatnonzero((vis >= 0.5) & (np.arange(len(vis)) > gone[-1]))
+    rec = {"lost_after": int(flagged_after[0]) if len(flagged_after) else None,
+           "lost_before_out": int(np.argmax(flagged[:out_at][::-1] == 0)) if out_at and flagged[out_at - 1] else 0}
+    if len(back):
+        found = np.flatnonzero(~flagged[back[0]:])
+        rec["reacquired_after"] = int(found[0]) if len(found) else None
+    return rec
 
 
 def evaluate(frames, gts: dict[str, tb.GroundTruth], outlines: dict[str, np.ndarray], frame: int,
@@ -93,6 +124,22 @@ def evaluate(frames, gts: dict[str, tb.GroundTruth], outlines: dict[str, np.ndar
     return {"outline_frame": frame, "outlines": outlines, "csrt_init_boxes": boxes, "features": feats,
             "mcflow": {"error": mc.error, "notes": mc.notes, "seconds": mc.seconds, "depth": mc.depth},
             "_homographies": mc.homographies}
+
+
+def overlapping_pairs(scene) -> list[tuple[str, str]]:
+    """(front, back) pairs of a scene's features that overlap in some frame with the back one partly
+    hidden: the pairs whose depth order the footage shows (features that never meet have none)."""
+    tr = scene.truth
+    out = []
+    for a in tr.features:
+        for b in tr.features:
+            if tr.depth[a] >= tr.depth[b]:
+                continue
+            reach = 1.42 * (tr.radius[a] * np.asarray(tr.scale[a]) + tr.radius[b] * np.asarray(tr.scale[b]))
+            near = np.linalg.norm(np.asarray(tr.center[a]) - np.asarray(tr.center[b]), axis=1) < reach
+            if np.any(near & (np.asarray(tr.visible[b]) < 0.999)):
+                out.append((a, b))
+    return out
 
 
 def run_synthetic(key: str, frames_n: int) -> dict:
@@ -113,7 +160,15 @@ def run_synthetic(key: str, frames_n: int) -> dict:
         finally:
             reader.close()
     res.update(kind=kind, camera=camera, size=[scene.width, scene.height], frames=frames_n, gt="exact",
-               caveat=SYNTH_NOTE, truth_depth=dict(scene.truth.depth))
+               caveat=SYNTH_NOTE, truth_depth=dict(scene.truth.depth), truth_pairs=overlapping_pairs(scene))
+    for name, feat in res["features"].items():
+        mc = feat["mcflow"]
+        if "flagged_frames" in mc:
+            flagged = np.zeros(frames_n, bool)
+            flagged[mc["flagged_frames"]] = True
+            c = np.asarray(scene.truth.center[name])
+            outside = (c[:, 0] < 0) | (c[:, 0] > scene.width - 1) | (c[:, 1] < 0) | (c[:, 1] > scene.height - 1)
+            mc.update(loss_latency(np.asarray(scene.truth.visible[name]), flagged, outside))
     h = res.pop("_homographies")
     if h is not None:
         res["camera_gap_px_median"] = float(np.median(tb.homography_gap(h, scene.truth.camera, 640, 360)))
@@ -144,19 +199,24 @@ def run_real(clip: str) -> dict:
 def print_clip(name: str, res: dict) -> None:
     w, h = res["size"]
     print(f"\n== {name}  ({w}x{h}, {res['frames']} frames, outline at frame {res['outline_frame']}, GT {res['gt']})")
-    rows, errors = [], []
+    rows, errors, latency = [], [], []
     for feat, methods in res["features"].items():
         for method, m in methods.items():
             label = "mcflow" if method == "mcflow" else "CSRT"
             if "error" in m:
-                rows.append([feat, label] + ["n/a"] * 7)
+                rows.append([feat, label] + ["n/a"] * 9)
                 errors.append(f"{label} on {feat}: {m['error']}")
                 continue
             occ = tb.fmt(m["occluded"]["median"]) if "occluded" in m else "-"
             rows.append([feat, label, tb.fmt(m["median"]), tb.fmt(m["p95"]), occ, tb.fmt(m["iou"], ".3f"),
-                         tb.fmt(m["box_iou"], ".3f"), f"{m['lost']}/{m['gt_frames']}", tb.fmt(m["seconds"], ".2f")])
-    print(tb.format_table(["feature", "method", "med px", "p95 px", "med occ", "IoU", "boxIoU", "lost", "time s"],
-                          rows))
+                         tb.fmt(m["box_iou"], ".3f"), f"{m['lost']}/{m['gt_frames']}", m.get("flagged_lost", "-"),
+                         m.get("off50", "-"), tb.fmt(m["seconds"], ".2f")])
+            if "lost_after" in m:
+                back = m.get("reacquired_after", "never back in view")
+                latency.append(f"{feat} left the frame: flagged lost {m['lost_after']} frame(s) after it was wholly "
+                               f"out ({m['lost_before_out']} before), re-acquired {back} frame(s) after it was half back")
+    print(tb.format_table(["feature", "method", "med px", "p95 px", "med occ", "IoU", "boxIoU", "lost", "flagged",
+                           ">50px", "time s"], rows))
     mc = res["mcflow"]
     extra = []
     if mc["seconds"]:
@@ -164,14 +224,17 @@ def print_clip(name: str, res: dict) -> None:
     if mc["depth"] is not None:
         d = ", ".join(f"{k}={v}" for k, v in mc["depth"].items())
         if "truth_depth" in res:
-            ok = all(mc["depth"].get(k) == v for k, v in res["truth_depth"].items())
-            d += f" (truth {', '.join(f'{k}={v}' for k, v in res['truth_depth'].items())}: {'ok' if ok else 'WRONG'})"
+            ok = depth_ok(mc["depth"], res["truth_pairs"])
+            d += (f" (truth {', '.join(f'{k}={v}' for k, v in res['truth_depth'].items())}; the pairs that overlap: "
+                  f"{'ok' if ok else 'WRONG'})")
         extra.append(f"depth {d}")
     if "camera_gap_px_median" in res:
         ref = "truth" if res["gt"] == "exact" else "Omnimatte est. homographies"
         extra.append(f"camera vs {ref}: median {res['camera_gap_px_median']:.2f} px")
-    for line in sorted(set(errors)) + extra + [n.strip().splitlines()[-1] for n in mc["notes"]]:
+    for line in sorted(set(errors)) + latency + extra + [n.strip().splitlines()[-1] for n in mc["notes"]]:
         print("  " + line)
+    print("  flagged: frames mcflow flags lost (excluded from its errors, counted in 'lost'); >50px: frames more than"
+          " 50 px off while not flagged.")
     print("  IoU: mcflow = filled contour vs GT mask, CSRT = box vs GT box; boxIoU = both as boxes."
           + (" med occ: median error where visibility < 0.5." if res["gt"] == "exact" else ""))
     print("  time: mcflow = camera + track + depth for all features, frame decoding included;"
@@ -198,6 +261,60 @@ def verdicts(name: str, res: dict) -> list[str]:
         lines.append(f"{label}: mcflow {verdict}: median {tb.fmt(a['median'])} vs {tb.fmt(b['median'])} px, "
                      f"IoU {tb.fmt(a['iou'], '.3f')} vs {tb.fmt(b['iou'], '.3f')}, lost {a['lost']} vs {b['lost']}")
     return lines
+
+
+def depth_ok(codes: dict, pairs) -> bool:
+    """Whether depth ``codes`` put the front feature of every overlapping (front, back) pair nearer."""
+    return all(codes.get(a, 0) < codes.get(b, 0) for a, b in pairs)
+
+
+def figures(results: dict) -> list[list[str]]:
+    """Issue 13's figures, one row each: [clip, figure, value, target, ok]."""
+    rows = []
+
+    def row(clip, what, value, target, ok):
+        rows.append([clip, what, value, target, "ok" if ok else "MISSED"])
+
+    for clip, res in results.items():
+        for feat, m in res["features"].items():
+            a, b = m["mcflow"], m["csrt"]
+            if "error" in a:
+                row(clip, f"{feat}: runs", a["error"], "runs", False)
+                continue
+            label = feat if len(res["features"]) > 1 else ""
+            if res["gt"] == "exact":
+                vis = a.get("visible", {})
+                row(clip, f"{label} median px (visible)".strip(), tb.fmt(vis.get("median")), "<= 1",
+                    (vis.get("median") or 0) <= 1.0)
+                row(clip, f"{label} p95 px (visible)".strip(), tb.fmt(vis.get("p95")), "<= 3", (vis.get("p95") or 0) <= 3.0)
+                occ = a.get("occluded", {}).get("median")
+                if occ is not None:
+                    row(clip, f"{label} median px (occluded)".strip(), tb.fmt(occ), "<= 3", occ <= 3.0)
+                if "lost_after" in a:
+                    row(clip, f"{label} flagged lost after leaving".strip(), str(a["lost_after"]), "<= 3 frames",
+                        a["lost_after"] is not None and a["lost_after"] <= 3)
+                    back = a.get("reacquired_after")
+                    row(clip, f"{label} re-acquired after returning".strip(), str(back), "<= 3 frames",
+                        back is not None and back <= 3)
+            else:
+                if clip in tb.RIGID_CLIPS:
+                    row(clip, ">50 px off, not flagged lost", str(a["off50"]), "0", a["off50"] == 0)
+                share = a["flagged_lost"] / max(a["gt_frames"], 1)
+                row(clip, "frames flagged lost", f"{a['flagged_lost']}/{a['gt_frames']}", "<= 10%", share <= 0.10)
+                row(clip, "p95 px vs CSRT", f"{tb.fmt(a['p95'])} vs {tb.fmt(b['p95'])}", "<= CSRT",
+                    a["p95"] is not None and b["p95"] is not None and a["p95"] <= b["p95"])
+                row(clip, "IoU vs CSRT box IoU", f"{tb.fmt(a['iou'], '.3f')} vs {tb.fmt(b['iou'], '.3f')}", ">= CSRT",
+                    a["iou"] is not None and b["iou"] is not None and a["iou"] >= b["iou"])
+        if res["gt"] == "exact" and res["mcflow"]["depth"] is not None and len(res["features"]) > 1:
+            ok = depth_ok(res["mcflow"]["depth"], res["truth_pairs"])
+            row(clip, f"depth order ({len(res['truth_pairs'])} overlapping pairs)", "exact" if ok else "wrong",
+                "exact", ok)
+        if len(res["features"]) >= 4 and res["mcflow"]["seconds"]:
+            secs = res["mcflow"]["seconds"]["total"]
+            csrt = sum(m["csrt"]["seconds"] or 0 for m in res["features"].values())
+            row(clip, f"camera+track+depth s ({len(res['features'])} features; CSRT {csrt:.1f} s)", f"{secs:.1f}",
+                "<= 8", secs <= 8.0)
+    return rows
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -227,9 +344,14 @@ def main(argv: list[str] | None = None) -> int:
     print("\n== summary (mcflow vs CSRT: median centre error, IoU as in the tables)")
     for line in summary:
         print("  " + line)
+    checks = figures(results)
+    print("\n== issue 13's figures")
+    print(tb.format_table(["clip", "figure", "value", "target", ""], checks))
+    missed = sum(r[-1] != "ok" for r in checks)
+    print(f"  {len(checks) - missed} of {len(checks)} met")
     print(f"total wall time {wall:.1f} s (1-min load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)")
     tb.write_json(args.out, {"benchmark": "track_accuracy", "quick": args.quick, "clips": results,
-                             "summary": summary, "wall_s": wall, "mcflow_missing": missing,
+                             "summary": summary, "figures": checks, "wall_s": wall, "mcflow_missing": missing,
                              "machine": {"python": platform.python_version(), "opencv": cv2.__version__,
                                          "cpu": platform.processor() or platform.machine()}})
     print(f"wrote {args.out}")

@@ -27,7 +27,11 @@ REPO = Path(__file__).resolve().parents[1]
 DATA = REPO.parent / "shared" / "data"
 RESULTS = Path(__file__).resolve().parent / "results"
 REAL_CLIPS = ("pingpong_bounce", "davis_soccerball", "pendulum_swing", "davis_swing", "davis_tennis",
-              "davis_motocross_jump")
+              "davis_motocross_jump", "davis_bmx_bumps", "davis_bus", "davis_dance_jump", "davis_drift_chicane",
+              "davis_drift_turn", "davis_horsejump_low", "davis_motocross_bumps", "davis_scooter_black")
+# The rigid movers of issue 13's figures (no frame more than 50 px off unless flagged lost).
+RIGID_CLIPS = ("davis_bus", "davis_drift_chicane", "davis_drift_turn", "davis_scooter_black", "davis_soccerball",
+               "pingpong_bounce", "pendulum_swing")
 
 # ---------------------------------------------------------------------------------- frames
 class Frames:
@@ -384,6 +388,7 @@ class McflowRun:
     homographies: np.ndarray | None = None
     centroids: dict[str, np.ndarray] = field(default_factory=dict)
     occluded: dict[str, np.ndarray] = field(default_factory=dict)
+    lost: dict[str, np.ndarray] = field(default_factory=dict)
     contours: dict[str, list[np.ndarray]] = field(default_factory=dict)
     depth: dict[str, int] | None = None
     seconds: dict[str, float] = field(default_factory=dict)
@@ -421,6 +426,8 @@ def run_mcflow(frames, outlines: dict[str, np.ndarray], frame: int = 0, *, depth
     for name, tr in result.features.items():
         res.centroids[name] = np.asarray(tr.centroid(res.homographies), np.float64)
         res.occluded[name] = np.asarray(tr.occluded, bool)
+        res.lost[name] = np.asarray(getattr(tr, "lost", None) if getattr(tr, "lost", None) is not None
+                                    else np.zeros(len(tr.occluded), bool), bool)
         if contours:
             res.contours[name] = [np.asarray(tr.contour(t, res.homographies[t]), np.float64)
                                   for t in range(len(frames))]

@@ -39,7 +39,8 @@ class FeatureMotion:
         """From a :class:`mcflow.vision.tracks.FeatureTrack` and its collisions."""
         n = len(track)
         centres = np.stack([track.centroid_at(t) for t in range(n)]) if n else np.zeros((0, 2))
-        return cls(centres, ~np.asarray(track.occluded, bool), tuple(sorted(collisions, key=lambda c: c.t)))
+        valid = ~np.asarray(track.occluded, bool) & ~np.asarray(track.lost, bool)
+        return cls(centres, valid, tuple(sorted(collisions, key=lambda c: c.t)))
 
     def around(self, t: float) -> tuple[float, float]:
         """The instants of the collisions just before and just after ``t`` (or +-inf)."""
@@ -170,7 +171,9 @@ def frame_mapping(track, homography: np.ndarray, t: int, motion: FeatureMotion, 
     """The deformation of feature ``track`` at frame ``t`` as a map of frame-t pixels ((N, 2) ->
     (N, 2)): through the camera (``homography``: frame t -> compensated) into the compensated
     frame, deformed there (the :class:`Deformation` fixed by the feature's outline at t), and
-    back. None where nothing moves."""
+    back. None where nothing moves, or where the feature is lost."""
+    if track.lost[min(t, len(track) - 1)]:
+        return None
     hom = np.asarray(homography, np.float64)
     outline = apply(hom, np.asarray(track.contour(t, hom), np.float64))
     found = Deformation.of(outline, track, t, motion, style)

@@ -122,9 +122,11 @@ def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: floa
     for name, ft in tracks.features.items():
         lines = Polylines()
         last = len(ft) - 1
+        if ft.lost[min(t, last)]:
+            continue   # the tracker does not know where it is: nothing is drawn for it
         if ec.enabled:
             step = max(ec.interval, 1)
-            ks = [k for k in range(1, ec.count + 1) if t - k * step >= 0]
+            ks = [k for k in range(1, ec.count + 1) if t - k * step >= 0 and not ft.lost[min(t - k * step, last)]]
             echo_lines(((k, ft.contour(min(t - k * step, last))) for k in ks), t, ec, to_image, lines)
         if gh.enabled and name in start:
             taus = [tau for tau in ghost_times(t, start[name], gh.interval) if tau <= last]
@@ -142,7 +144,8 @@ def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: floa
             continue
         mine = depth.get(name, 0)
         fc.holes = [_deformed(other.contour(min(t, len(other) - 1), tracks.homographies[t_img]), deform.get(oname))
-                    for oname, other in tracks.features.items() if depth.get(oname, 0) <= mine]
+                    for oname, other in tracks.features.items()
+                    if depth.get(oname, 0) <= mine and not other.lost[min(t, len(other) - 1)]]
         if occlusion is not None:
             fc.hidden = occlusion.hidden(name, t_img)
         out.append(fc)

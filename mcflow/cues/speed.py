@@ -44,3 +44,15 @@ def chord_velocity(points: np.ndarray, reach: float, *, least: int = 1, most: in
         if not todo.any():
             break
     return vel
+
+
+def followed_velocity(points: np.ndarray, lost: np.ndarray, reach: float, **kw) -> np.ndarray:
+    """:func:`chord_velocity` over each run of frames where the feature is followed (not ``lost``),
+    so no chord spans a gap in which the tracker did not know where it was; zeros where lost."""
+    p = np.asarray(points, np.float64).reshape(-1, 2)
+    ok = ~np.asarray(lost, bool)
+    vel = np.zeros((len(p), 2))
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], ok.astype(np.int8), [0]])))
+    for a, b in zip(edges[::2], edges[1::2]):
+        vel[a:b] = chord_velocity(p[a:b], reach, **kw)
+    return vel

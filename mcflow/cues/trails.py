@@ -24,7 +24,7 @@ from scipy.spatial import cKDTree
 from mcflow.vision.tracks import FeatureTrack, TrackSet, polygon_centroid
 
 from .model import Trail, TrailSet
-from .speed import chord_velocity
+from .speed import followed_velocity
 
 # a link may land this many sample spacings from the transformed point before it is refused
 _LINK_REACH = 3.0
@@ -246,7 +246,7 @@ def feature_edge(ft: FeatureTrack, t: int, *, spacing: float = 4.0, min_speed: f
     contour = _contour(ft, m)
     c_ref = polygon_centroid(np.asarray(ft.contour_ref, np.float64))
     mu = mats[:, :2, :2] @ c_ref + mats[:, :2, 2]
-    vel = chord_velocity(mu, _VEL_REACH * spacing, most=_VEL_FRAMES)[t - lo]
+    vel = followed_velocity(mu, ft.lost[lo: t + _VEL_FRAMES + 1], _VEL_REACH * spacing, most=_VEL_FRAMES)[t - lo]
     return _edge(contour, _hull_index(contour), local, mu[t - lo], spacing, min_speed, vel)
 
 
@@ -293,8 +293,8 @@ def correspondence_trails(ft: FeatureTrack, *, spacing: float = 4.0, min_speed: 
     motion_maps = _motion_matrices(mats)
     c_ref = polygon_centroid(np.asarray(ft.contour_ref, np.float64))
     mu = mats[:, :2, :2] @ c_ref + mats[:, :2, 2]
-    vel = chord_velocity(mu, _VEL_REACH * spacing, most=_VEL_FRAMES)
-    moving = np.linalg.norm(vel, axis=1) >= min_speed
+    vel = followed_velocity(mu, ft.lost, _VEL_REACH * spacing, most=_VEL_FRAMES)
+    moving = (np.linalg.norm(vel, axis=1) >= min_speed) & ~ft.lost   # no edge where the feature is lost
     scale = np.asarray(ft.lcat[:, 0], np.float64)
     # a similarity keeps the hull's vertices: find them once
     hull = _hull_index(ft.contour_ref)

@@ -121,7 +121,7 @@ def cut_cells(frame: np.ndarray, tracks, t: int, *, depth=None, occlusion=None, 
     hom = np.asarray(tracks.homographies[t_img], np.float64)
     cells = []
     for name, ft in tracks.features.items():
-        if t >= len(ft):
+        if t >= len(ft) or ft.lost[t]:
             continue
         contour = ft.contour(t, hom)
         cut = matte(contour, (w, h)) if margin <= 0 else _hole_matte(ft, t, tracks.homographies, (w, h), margin)

@@ -140,3 +140,47 @@ class AdaptiveModel:
     def copy(self) -> AdaptiveModel:
         """A fresh model (learnt nothing yet), for the other direction of time."""
         return AdaptiveModel(self.fixed)
+
+
+def template_scan(tmpl: Template, center, poses, rgb, h_cur, centre, radius):
+    """``[(q, score)]``, one per pose of ``poses`` (centred parameters): the pose moved to where
+    ``tmpl``, warped to that pose's scale and rotation, matches best within ``radius`` px of
+    ``centre`` (image px of frame t), and the mean squared difference per template pixel there
+    (lower is better). The window's appearance is computed once, and the match runs on it reduced
+    so that the template is about 16 px across (the caller refines what it finds). [] when the
+    window leaves the image."""
+    h, w = rgb.shape[:2]
+    hinv = np.linalg.inv(h_cur)
+    warps = []
+    for qp in poses:
+        a = hinv @ centered_matrix(qp, center) @ tmpl.to_ref
+        warped = _warp(tmpl, a / a[2, 2])
+        if warped is not None:
+            warps.append((np.asarray(qp, np.float64), warped))
+    if not warps:
+        return []
+    half = max(max(wp[1].shape) for _, wp in warps)
+    r = int(np.ceil(min(radius, 2 * max(h, w)))) + half
+    x0, y0 = int(max(centre[0] - r, 0)), int(max(centre[1] - r, 0))
+    x1, y1 = int(min(centre[0] + r + 1, w)), int(min(centre[1] + r + 1, h))
+    factor = max(1, half // 16)
+    if (x1 - x0) // factor <= half // factor + 1 or (y1 - y0) // factor <= half // factor + 1:
+        return []
+    search = appearance_image(rgb[y0:y1, x0:x1], 1.0)
+    if factor > 1:
+        search = cv2.resize(search, ((x1 - x0) // factor, (y1 - y0) // factor), interpolation=cv2.INTER_AREA)
+    out = []
+    for qp, (hs, mk, lo) in warps:
+        if factor > 1:
+            size = (max(hs.shape[1] // factor, 2), max(hs.shape[0] // factor, 2))
+            hs = cv2.resize(hs, size, interpolation=cv2.INTER_AREA)
+            mk = (cv2.resize(mk, size, interpolation=cv2.INTER_AREA) > 0.5).astype(np.float32)
+        if mk.sum() < 4 or hs.shape[0] > search.shape[0] or hs.shape[1] > search.shape[1]:
+            continue
+        score = cv2.matchTemplate(search, hs, cv2.TM_SQDIFF, mask=cv2.merge([mk] * hs.shape[2]))
+        best, _, loc, _ = cv2.minMaxLoc(score)
+        d_img = np.array([x0 + loc[0] * factor - lo[0], y0 + loc[1] * factor - lo[1]], float)
+        q = qp.copy()
+        q[2:4] = apply(h_cur, (apply(hinv, qp[None, 2:4])[0] + d_img)[None])[0]
+        out.append((q, float(best) / float(mk.sum())))
+    return out

@@ -296,7 +296,7 @@ def feature_collisions(track, min_turn: float = _MIN_TURN) -> tuple[tuple[Collis
 
     n = len(track)
     points = np.stack([track.centroid_at(t) for t in range(n)]) if n else np.zeros((0, 2))
-    valid = ~np.asarray(track.occluded, bool)
+    valid = ~np.asarray(track.occluded, bool) & ~np.asarray(track.lost, bool)
     noise = path_noise(points, valid)
     found = unpredicted(points, valid, noise)
     if found:

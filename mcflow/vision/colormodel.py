@@ -145,11 +145,13 @@ class ColorModel:
             return r, jac
         return fun
 
-    def search(self, q, rgb, hinv, radius: float):
+    def search(self, q, rgb, hinv, radius: float, *, edges: bool = False):
         """``(centre, score)``: the centre (image px of frame t) maximising the interior-minus-ring
         posterior over a window of ``radius`` px around pose ``q`` (the feature's kernel at
         ``q``'s scale and rotation), and that score (1: all interior on the feature's colours,
-        all ring off them); None when the window leaves the image."""
+        all ring off them); None when the window leaves the image. ``edges``: centres whose kernel
+        reaches past the window count too (what lies beyond scores as background), so a feature
+        coming back into view is found while part of it is still outside."""
         c_img = apply(hinv, np.asarray(q[2:4], np.float64)[None])[0]
         h, w = rgb.shape[:2]
         comp, _ = self._geometry(q)
@@ -176,7 +178,7 @@ class ColorModel:
                        -1.0 / max(ok[n_in:].sum(), 1))
         np.add.at(ker, (ij[ok, 1], ij[ok, 0]), wts[ok].astype(np.float32))
         score = cv2.filter2D(p, cv2.CV_32F, ker, borderType=cv2.BORDER_CONSTANT)
-        hk = k // 2
+        hk = 0 if edges else k // 2
         valid = score[hk:score.shape[0] - hk, hk:score.shape[1] - hk]
         if valid.size == 0:
             return None

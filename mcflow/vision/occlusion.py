@@ -228,15 +228,16 @@ def occlusion_evidence(frames, homographies: np.ndarray, tracks: dict[str, Featu
         diffs = np.stack([_distance(refs[n], samples[n][t]) for t in range(n_frames)])  # inf: unobservable
         thr = _auto_threshold(diffs, f) if threshold is None else float(threshold)
         for t in range(n_frames):
-            if t == f:
-                continue
+            if t == f or tracks[n].lost[t]:
+                continue   # a lost feature's pose is a guess: what sits there says nothing of it
             valid = np.isfinite(diffs[t])
             if valid.sum() < max(3, _MIN_VALID * len(valid)):
                 continue
             occ = valid & (diffs[t] > thr)  # = occluded_points(refs[n], samples[n][t], thr)
             if occ.sum() < min_fraction * valid.sum():
                 continue
-            contours = {m: tracks[m].contour(t, homographies[t]) for m in names if m != n}
+            contours = {m: tracks[m].contour(t, homographies[t]) for m in names
+                        if m != n and not tracks[m].lost[t]}
             who = occluder_of(positions[n][t][occ], contours, exclude=n)
             if who is not None and _localised(positions[n][t][valid], occ[valid], contours[who]):
                 counts[(who, n)] += 1

@@ -248,7 +248,7 @@ def occlusion_set(frames, plates, tracks, *, tolerance: float = 20.0, band: int 
 
     def region_at(k: str, t: int) -> np.ndarray | None:
         ft = tracks.features[k]
-        if t >= len(ft):
+        if t >= len(ft) or ft.lost[t]:
             return None
         r = polygon_mask(ft.contour(t, hom[t]), size)
         return r if r.sum() >= 16 else None

@@ -312,18 +312,19 @@ def feature_mask(tracks, t: int, size: tuple[int, int]) -> np.ndarray:
 def swept_mask(ft, t: int, homographies: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     """(H, W) bool: where frame ``t`` shows feature ``ft``: its contour in ``t``'s pixels, swept
     over the frame's exposure (half a frame either side at most, on its image path to the
-    neighbouring frames' outlines), so a fast feature's motion blur is part of it."""
+    neighbouring frames' outlines), so a fast feature's motion blur is part of it. Empty where the
+    feature is lost; a lost neighbour adds no sweep."""
     from .polygons import polygon_mask
 
     out = np.zeros((size[1], size[0]), bool)
     hom = np.asarray(homographies, np.float64)
     n = min(len(ft), len(hom))
-    if t >= n:
+    if t >= n or ft.lost[t]:
         return out
     here = np.asarray(ft.contour(t, hom[t]), np.float64)
     out |= np.asarray(polygon_mask(here, size), bool)
     for k in (t - 1, t + 1):
-        if not 0 <= k < n:
+        if not 0 <= k < n or ft.lost[k]:
             continue
         there = np.asarray(ft.contour(k, hom[k]), np.float64)
         reach = 0.5 * float(np.max(np.hypot(*(there - here).T)))

@@ -11,7 +11,8 @@ _COLOURS = [(255, 200, 0), (0, 200, 255), (255, 80, 200), (120, 255, 80), (255, 
 
 
 def draw_tracks(frame: np.ndarray, tracks: TrackSet, t: int, depth: dict[str, int]) -> np.ndarray:
-    """Each feature's contour (solid when visible, thin when occluded), centroid, name, depth code and L_t.
+    """Each feature's contour (solid when visible, thin when occluded), centroid, name, depth code and L_t
+    (where it is lost, only "NAME lost" in the top-left corner).
 
     Parameters
     ----------
@@ -31,6 +32,9 @@ def draw_tracks(frame: np.ndarray, tracks: TrackSet, t: int, depth: dict[str, in
     for i, (name, ft) in enumerate(sorted(tracks.features.items())):
         col = _COLOURS[i % len(_COLOURS)]
         occluded = bool(ft.occluded[t])
+        if ft.lost[t]:   # no pose to draw: say so in the corner, under the frame number
+            cv2.putText(out, f"{name} lost", (8, 36 + 16 * i), cv2.FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv2.LINE_AA)
+            continue
         contour = ft.contour(t, h)
         pts = np.round(contour * 4).astype(np.int32).reshape(-1, 1, 2)
         cv2.polylines(out, [pts], True, col, 1 if occluded else 2, cv2.LINE_AA, shift=2)

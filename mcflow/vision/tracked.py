@@ -34,6 +34,9 @@ class TrackedFeature:
         self.q_prev = q0
         self.coasting = 0                   # frames since the last confident estimate
         self.q_good = q0                    # the last estimate with L >= _CONFIDENT
+        self.since_good = 0                 # frames since then
+        self.v_good = np.zeros(2)           # the image velocity (compensated px/frame) then
+        self.lost = False                   # out of the image, not yet re-acquired (reacquire.py)
 
 
 def mask_contour(mask: np.ndarray) -> np.ndarray:

@@ -9,6 +9,8 @@ uncertainty sets (:mod:`mcflow.vision.colormodel`), pick the candidate pose with
 the filter with a measurement noise that grows as ``L_t = exp(-lambda E_t)`` falls. Frames where
 ``L_t < threshold`` are occluded; their LCAT is finally interpolated between the nearest
 unoccluded frames on both sides (held at the filter's coasting estimate past the last one).
+A feature that leaves the image is *lost* rather than occluded, and one not seen for a few frames is
+searched for further afield (:mod:`mcflow.vision.reacquire`).
 
 Default lambda (scale-free, from the outline frame F alone): ``E_occ`` is the energy Eq. (2)
 gives when the feature's points are replaced by its surroundings (the points displaced by one
@@ -25,8 +27,10 @@ import cv2
 import numpy as np
 
 from .appearance import LEARN_MIN, template_now, template_search
+from .kalman import LcatKalman
 from .lcat import apply, from_centered
 from .lcat_fit import appearance_image, lcat_to_centered, ransac_lcat
+from .reacquire import COLOR_STRENGTH, LOST_INSIDE, crop_box, inside_fraction, map_points, pose_cost, redetect
 from .tracked import TrackedFeature, coarse_sigma, init_feature
 from .tracks import FeatureTrack
 
@@ -37,8 +41,8 @@ _CONFIDENT = 0.9         # L above which a start pose is trusted as it is
 _SCALE_RATE = 0.03        # largest |d log s / dt| the motion model may carry
 _SCALE_DAMP = 0.9         # per-frame decay of the carried scale rate
 _BLOCK = 16               # frames read at a time for the backward pass
-_COLOR_WEIGHT = 2.0 * np.log(2.0)   # the colour fit's cost when replaced, as Eq. (2)'s -ln L
-_COLOR_STRENGTH = 1.5     # the colour term's weight in LM, in photometric residuals per point
+_SEARCH_AFTER = 3         # frames of low L after which the feature is searched for further afield
+_CLEARLY = 0.25           # how much higher L a re-detection needs than the local estimate's
 
 
 def _frame_getter(frames):
@@ -47,15 +51,6 @@ def _frame_getter(frames):
 
 def _crop_corners(x0, y0, x1, y1):
     return np.array([[x0, y0], [x1 - 1, y1 - 1]], float)
-
-
-def _crop(rgb, boxes, pad):
-    h, w = rgb.shape[:2]
-    x0 = int(max(np.floor(boxes[:, 0].min() - pad), 0))
-    y0 = int(max(np.floor(boxes[:, 1].min() - pad), 0))
-    x1 = int(min(np.ceil(boxes[:, 0].max() + pad) + 1, w))
-    y1 = int(min(np.ceil(boxes[:, 1].max() + pad) + 1, h))
-    return x0, y0, x1, y1
 
 
 def _lk(gray_prev, gray_cur, p0, p_init, win):
@@ -101,122 +96,141 @@ def _score_crop(f, rgb, box, cands, hinv_cur):
     fine = cv2.GaussianBlur(raw, (0, 0), 1.0)
     post = f.color.posterior(sub)
     org = (x0, y0)
-    scored = [_cost(f, q, fine, post, org, hinv_cur) for q in cands]
+    scored = [pose_cost(f, q, fine, post, org, hinv_cur) for q in cands]
     return raw, fine, post, org, [c for c, _ in scored], [e for _, e in scored]
 
 
 def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
-    """One frame for every feature; returns [(q, E, L)] in ``feats`` order."""
+    """One frame for every feature; returns [(q, E, L, lost)] in ``feats`` order."""
     hinv_prev, hinv_cur = np.linalg.inv(h_prev), np.linalg.inv(h_cur)
-    for f in feats:   # real features change scale by a few percent a frame at most
-        # Scale has no inertia worth predicting: a receding ball's rate changes little, and a
-        # rate carried on by the filter is what lets a partly hidden feature shrink away.
-        f.kf.x[0, 1] = _SCALE_DAMP * np.clip(f.kf.x[0, 1], -_SCALE_RATE, _SCALE_RATE)
-        f.kf.x[0, 2] = 0.0
-    preds = [_keep_in_view(f, f.kf.predict(), rgb.shape, h_cur) for f in feats]
-    src = [apply(hinv_prev, _map(f.q_prev, f.center, f.lk_ref)) for f in feats]
-    guess = [apply(hinv_cur, _map(qp, f.center, f.lk_ref)) for f, qp in zip(feats, preds)]
-    out = []
-    for f, qp, p0, p_guess in zip(feats, preds, src, guess):
-        p0 = p0.astype(np.float32).reshape(-1, 1, 2)
-        p_guess = p_guess.astype(np.float32).reshape(-1, 1, 2)
-        # Two LK runs: from the Kalman prediction, and from zero image motion. The prediction is
-        # what carries a fast feature; zero motion is what survives a collision the second-order
-        # model did not foresee. RANSAC then decides.
-        cands, corrs = [qp], [(None, None)]
-        for good, p1 in _lk_feature(gray_prev, gray_cur, p0, [p_guess, p0], f.win):
-            dst = apply(h_cur, p1[good])
-            m_r, inl = ransac_lcat(f.lk_ref[good], dst, threshold=2.0)
-            if m_r is not None and inl.sum() >= 3 and abs(np.linalg.det(m_r[:2, :2])) > 1e-6:
-                q_r = lcat_to_centered(m_r, f.center)
-                if not np.all(np.isfinite(q_r)) or abs(q_r[0] - qp[0]) > 0.5:
-                    continue   # a degenerate or implausible fit (collinear, blurred points)
-                q_r[1] = qp[1] + (q_r[1] - qp[1] + np.pi) % (2 * np.pi) - np.pi
-                cands.append(q_r)
-                corrs.append((f.lk_ref[good][inl], dst[inl]))
-        # The colour search: wherever the feature's colours sit inside its outline and not in the
-        # ring around it, within a window the motion model's uncertainty sets.
-        radius = (0.5 + 0.25 * min(f.coasting, 8)) * f.size + \
-            float(np.linalg.norm(f.kf.velocity[2:])) + 3.0 * float(np.max(f.kf.innovation_std()[2:]))
-        found = f.color.search(qp, rgb, hinv_cur, radius)
-        if found is not None:
-            q_c = qp.copy()
-            q_c[2:4] = apply(h_cur, found[0][None])[0]
-            cands.append(q_c)
-            corrs.append((None, None))
-        # One crop of frame t around every candidate pose, with room for the LM to move.
-        pts = np.vstack([apply(hinv_cur, _map(q, f.center, f.color.pts)) for q in cands])
-        pad = 0.25 * f.size + 3.0 * float(np.max(f.kf.innovation_std()[2:])) + 6.0
-        x0, y0, x1, y1 = _crop(rgb, pts, pad)
-        if x1 - x0 < 2 or y1 - y0 < 2:   # entirely outside the image
-            q = f.kf.value
-            out.append((q, f.model.e_occ, 0.0))
-            f.coasting += 1
-            f.kf.x[:, 2] *= 0.7
+    return [_while_lost(f, rgb, h_cur) if f.lost else
+            _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold) for f in feats]
+
+
+def _while_lost(f, rgb, h_cur):
+    """A lost feature's frame (see :mod:`.reacquire`): re-acquired where the whole-frame search
+    finds it confidently (its motion model restarting there, at rest), else held and flagged."""
+    # Long gone, it is looked for every other frame (it is found within two frames of coming back).
+    search = f.coasting <= _SEARCH_AFTER or f.coasting % 2 == 0
+    found = redetect(f, rgb, h_cur, coarse_sigma(f.size)) if search else None
+    if found is None:
+        f.coasting += 1
+        f.since_good += 1
+        return f.q_prev, f.model.e_occ, 0.0, True
+    return _reacquired(f, *found)
+
+
+def _reacquired(f, q, e, lik):
+    """Restart a feature's motion model at a re-detected pose, at rest."""
+    f.kf, f.q_prev, f.q_good, f.lost, f.coasting = LcatKalman(q), q, q, False, 0
+    f.since_good, f.v_good = 0, np.zeros(2)
+    return q, e, lik, False
+
+
+def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold):
+    """One frame of one followed feature: (q, E, L, lost)."""
+    # Real features change scale by a few percent a frame at most. Scale has no inertia worth
+    # predicting: a receding ball's rate changes little, and a rate carried on by the filter is
+    # what lets a partly hidden feature shrink away.
+    f.kf.x[0, 1] = _SCALE_DAMP * np.clip(f.kf.x[0, 1], -_SCALE_RATE, _SCALE_RATE)
+    f.kf.x[0, 2] = 0.0
+    qp = _keep_in_view(f, f.kf.predict(), rgb.shape, h_cur)
+    p0 = apply(hinv_prev, map_points(f.q_prev, f.center, f.lk_ref))
+    p_guess = apply(hinv_cur, map_points(qp, f.center, f.lk_ref))
+    p0 = p0.astype(np.float32).reshape(-1, 1, 2)
+    p_guess = p_guess.astype(np.float32).reshape(-1, 1, 2)
+    # Two LK runs: from the Kalman prediction, and from zero image motion. The prediction is
+    # what carries a fast feature; zero motion is what survives a collision the second-order
+    # model did not foresee. RANSAC then decides.
+    cands, corrs = [qp], [(None, None)]
+    for good, p1 in _lk_feature(gray_prev, gray_cur, p0, [p_guess, p0], f.win):
+        dst = apply(h_cur, p1[good])
+        m_r, inl = ransac_lcat(f.lk_ref[good], dst, threshold=2.0)
+        if m_r is not None and inl.sum() >= 3 and abs(np.linalg.det(m_r[:2, :2])) > 1e-6:
+            q_r = lcat_to_centered(m_r, f.center)
+            if not np.all(np.isfinite(q_r)) or abs(q_r[0] - qp[0]) > 0.5:
+                continue   # a degenerate or implausible fit (collinear, blurred points)
+            q_r[1] = qp[1] + (q_r[1] - qp[1] + np.pi) % (2 * np.pi) - np.pi
+            cands.append(q_r)
+            corrs.append((f.lk_ref[good][inl], dst[inl]))
+    # The colour search: wherever the feature's colours sit inside its outline and not in the
+    # ring around it, within a window the motion model's uncertainty sets.
+    radius = (0.5 + 0.25 * min(f.coasting, 8)) * f.size + \
+        float(np.linalg.norm(f.kf.velocity[2:])) + 3.0 * float(np.max(f.kf.innovation_std()[2:]))
+    found = f.color.search(qp, rgb, hinv_cur, radius)
+    if found is not None:
+        q_c = qp.copy()
+        q_c[2:4] = apply(h_cur, found[0][None])[0]
+        cands.append(q_c)
+        corrs.append((None, None))
+    # One crop of frame t around every candidate pose, with room for the LM to move.
+    pts = np.vstack([apply(hinv_cur, map_points(q, f.center, f.color.pts)) for q in cands])
+    pad = 0.25 * f.size + 3.0 * float(np.max(f.kf.innovation_std()[2:])) + 6.0
+    x0, y0, x1, y1 = crop_box(rgb, pts, pad)
+    if x1 - x0 < 2 or y1 - y0 < 2:   # entirely outside the image: lost
+        f.q_prev, f.lost = f.kf.value, True
+        f.coasting += 1
+        return f.q_prev, f.model.e_occ, 0.0, True
+    raw, fine, post, org, cs, es = _score_crop(f, rgb, (x0, y0, x1, y1), cands, hinv_cur)
+    best = int(np.argmin(cs))
+    if np.exp(-f.lam * es[best]) < _CONFIDENT:   # no candidate matches well: search for it
+        q_s = template_search(f.template, f.center, qp, rgb, h_cur, radius)
+        if q_s is not None:
+            pts = apply(hinv_cur, map_points(q_s, f.center, f.color.pts))
+            x0, y0, x1, y1 = crop_box(rgb, np.vstack([pts, _crop_corners(x0, y0, x1, y1)]), pad)
+            raw, fine, post, org, cs, es = _score_crop(f, rgb, (x0, y0, x1, y1), cands, hinv_cur)
+            best = int(np.argmin(cs))
+            c_s, e_s = pose_cost(f, q_s, fine, post, org, hinv_cur)
+            # Only a clear re-acquisition may override the prediction and correspondences.
+            if np.exp(-f.lam * e_s) >= threshold and c_s < 0.5 * cs[best]:
+                cands.append(q_s)
+                corrs.append((None, None))
+                cs.append(c_s)
+                es.append(e_s)
+                best = len(cands) - 1
+    start, corr = cands[best], corrs[best]
+    if len(cands) == 1:   # no correspondences: converge on a blurred image first
+        coarse = cv2.GaussianBlur(raw, (0, 0), coarse_sigma(f.size))
+        start = f.coarse.model.refine(start, coarse, org, hinv_cur)
+    # A partly hidden feature keeps the predicted scale and rotation (see FeatureModel.refine).
+    free = (True,) * 4
+    if np.exp(-f.lam * es[best]) < _CONFIDENT:
+        free = (False, False, True, True)
+        start = np.concatenate([qp[:2], start[2:]])
+    extra = f.color.residuals(post, org, hinv_cur, COLOR_STRENGTH * len(f.model.points))
+    q_lm = f.model.refine(start, fine, org, hinv_cur, *corr, free=free, extra=extra)
+    # The refinement must not make the fit worse than where it started.
+    if pose_cost(f, q_lm, fine, post, org, hinv_cur)[0] > pose_cost(f, start, fine, post, org, hinv_cur)[0]:
+        q_lm = start
+    e_lm, inside = f.model.energy(q_lm, fine, org, hinv_cur)
+    lik = min(np.exp(-f.lam * e_lm), inside)
+    q = f.kf.update(q_lm, lik)
+    e, inside = f.model.energy(q, fine, org, hinv_cur)
+    lik = float(min(np.exp(-f.lam * e), inside))
+    f.coasting = f.coasting + 1 if lik < threshold else 0
+    if f.coasting:   # a constant-velocity guess is safer than a parabola, and slows down
+        f.kf.x[:, 2] *= 0.7
+        # Scale is held: unobserved, its rate only inflates the feature (a blurred ball's
+        # stretch read as growth), and a huge outline matches anything.
+        f.kf.x[0, 1:] = 0.0
+        if f.coasting > 3:
             f.kf.x[:, 1] *= 0.85
-            f.q_prev = q
-            continue
-        raw, fine, post, org, cs, es = _score_crop(f, rgb, (x0, y0, x1, y1), cands, hinv_cur)
-        best = int(np.argmin(cs))
-        if np.exp(-f.lam * es[best]) < _CONFIDENT:   # no candidate matches well: search for it
-            q_s = template_search(f.template, f.center, qp, rgb, h_cur, radius)
-            if q_s is not None:
-                pts = apply(hinv_cur, _map(q_s, f.center, f.color.pts))
-                x0, y0, x1, y1 = _crop(rgb, np.vstack([pts, _crop_corners(x0, y0, x1, y1)]), pad)
-                raw, fine, post, org, cs, es = _score_crop(f, rgb, (x0, y0, x1, y1), cands, hinv_cur)
-                best = int(np.argmin(cs))
-                c_s, e_s = _cost(f, q_s, fine, post, org, hinv_cur)
-                # Only a clear re-acquisition may override the prediction and correspondences.
-                if np.exp(-f.lam * e_s) >= threshold and c_s < 0.5 * cs[best]:
-                    cands.append(q_s)
-                    corrs.append((None, None))
-                    cs.append(c_s)
-                    es.append(e_s)
-                    best = len(cands) - 1
-        start, corr = cands[best], corrs[best]
-        if len(cands) == 1:   # no correspondences: converge on a blurred image first
-            coarse = cv2.GaussianBlur(raw, (0, 0), coarse_sigma(f.size))
-            start = f.coarse.model.refine(start, coarse, org, hinv_cur)
-        # A partly hidden feature keeps the predicted scale and rotation (see FeatureModel.refine).
-        free = (True,) * 4
-        if np.exp(-f.lam * es[best]) < _CONFIDENT:
-            free = (False, False, True, True)
-            start = np.concatenate([qp[:2], start[2:]])
-        extra = f.color.residuals(post, org, hinv_cur, _COLOR_STRENGTH * len(f.model.points))
-        q_lm = f.model.refine(start, fine, org, hinv_cur, *corr, free=free, extra=extra)
-        # The refinement must not make the fit worse than where it started.
-        if _cost(f, q_lm, fine, post, org, hinv_cur)[0] > _cost(f, start, fine, post, org, hinv_cur)[0]:
-            q_lm = start
-        e_lm, inside = f.model.energy(q_lm, fine, org, hinv_cur)
-        lik = min(np.exp(-f.lam * e_lm), inside)
-        q = f.kf.update(q_lm, lik)
-        e, inside = f.model.energy(q, fine, org, hinv_cur)
-        lik = float(min(np.exp(-f.lam * e), inside))
-        f.coasting = f.coasting + 1 if lik < threshold else 0
-        if f.coasting:   # a constant-velocity guess is safer than a parabola, and slows down
-            f.kf.x[:, 2] *= 0.7
-            # Scale is held: unobserved, its rate only inflates the feature (a blurred ball's
-            # stretch read as growth), and a huge outline matches anything.
-            f.kf.x[0, 1:] = 0.0
-            if f.coasting > 3:
-                f.kf.x[:, 1] *= 0.85
-        f.q_prev = q
+    f.q_prev = q
+    f.since_good += 1
+    if lik >= _CONFIDENT:
+        f.q_good, f.since_good, f.v_good = q, 0, np.array(f.kf.velocity[2:4], np.float64)
+    if lik > LEARN_MIN:
+        f.fine.learn(q, fine, org, hinv_cur, lik)
+        f.coarse.learn(q, cv2.GaussianBlur(raw, (0, 0), coarse_sigma(f.size)), org, hinv_cur, lik)
         if lik >= _CONFIDENT:
-            f.q_good = q
-        if lik > LEARN_MIN:
-            f.fine.learn(q, fine, org, hinv_cur, lik)
-            f.coarse.learn(q, cv2.GaussianBlur(raw, (0, 0), coarse_sigma(f.size)), org, hinv_cur, lik)
-            if lik >= _CONFIDENT:
-                f.template = template_now(f.template_f, f.center, q, fine, org, h_cur) or f.template
-        out.append((q, e, lik))
-    return out
-
-
-def _cost(f, q, fine, post, org, hinv):
-    """(cost, E): Eq. (2)'s ``E`` and ``-ln L = lambda E`` plus the colour fit on the same scale
-    (both about 1.4 for a replaced feature), at pose ``q`` in the crop at image ``org``."""
-    e_p = f.model.energy(q, fine, org, hinv)[0]
-    return f.lam * e_p + _COLOR_WEIGHT * f.color.normalized(q, post, org, hinv), e_p
+            f.template = template_now(f.template_f, f.center, q, fine, org, h_cur) or f.template
+    if inside_fraction(f, q, hinv_cur, rgb.shape) < LOST_INSIDE:
+        f.lost = True   # mostly outside the image: nothing here can confirm where it is
+    elif f.coasting >= _SEARCH_AFTER:   # not seen for a while: perhaps elsewhere
+        found = redetect(f, rgb, h_cur, coarse_sigma(f.size))
+        if found is not None and found[2] > lik + _CLEARLY:
+            return _reacquired(f, *found)
+    return q, e, lik, f.lost
 
 
 def _keep_in_view(f, qp, shape, h_cur):
@@ -239,33 +253,31 @@ def _keep_in_view(f, qp, shape, h_cur):
     return q
 
 
-def _map(q, center, pts):
-    s, th = np.exp(q[0]), q[1]
-    c, sn = np.cos(th) * s, np.sin(th) * s
-    d = pts - center
-    return np.stack([c * d[:, 0] - sn * d[:, 1] + q[2], sn * d[:, 0] + c * d[:, 1] + q[3]], axis=1)
-
-
 def _gray(rgb):
     return cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)
 
 
-def interpolate_occluded(q: np.ndarray, occluded: np.ndarray) -> np.ndarray:
+def interpolate_occluded(q: np.ndarray, occluded: np.ndarray, lost: np.ndarray | None = None) -> np.ndarray:
     """Replace occluded rows of ``q`` (T, 4), linear between the nearest unoccluded rows on both
-    sides; runs touching either end of the clip are left as they are (the filter's coasting).
+    sides; runs touching either end of the clip, or a ``lost`` frame (where no pose is known), are
+    left as they are (the filter's coasting).
 
     Interpolate centred parameters (log s, theta unwrapped, centre x, y) so that the centre
     moves on a straight line and the scale geometrically.
     """
     q = np.array(q, np.float64)
-    known = np.flatnonzero(~occluded)
+    lost = np.zeros(len(q), bool) if lost is None else np.asarray(lost, bool)
+    known = np.flatnonzero(~occluded & ~lost)
     if len(known) == 0:
         return q
-    for t in np.flatnonzero(occluded):
+    lost_before = np.concatenate([[0], np.cumsum(lost)])   # lost frames in [0, t)
+    for t in np.flatnonzero(occluded & ~lost):
         j = np.searchsorted(known, t)
         if j == 0 or j == len(known):
             continue
         a, b = known[j - 1], known[j]
+        if lost_before[b] > lost_before[a]:
+            continue
         w = (t - a) / (b - a)
         q[t] = (1 - w) * q[a] + w * q[b]
     return q
@@ -287,13 +299,15 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
         colour distribution, for distinctively coloured features or markers).
     lam : lambda of ``L_t = exp(-lambda E_t)``; None derives it per feature from frame F (see the
         module docstring).
-    threshold : ``L_t`` below which a frame is occluded.
+    threshold : ``L_t`` below which a frame is occluded (unless the feature is lost there).
     progress : optional ``progress(total) -> bar`` with ``bar.update(n)`` and ``bar.close()``.
 
     Returns
     -------
     {name: FeatureTrack} with LCATs in compensated coordinates, ``confidence`` ``L_t`` and
-    ``error`` ``E_t`` at the filtered estimate, ``occluded = L_t < threshold`` (never at F).
+    ``error`` ``E_t`` at the filtered estimate, ``lost`` where the feature had left the image
+    and was not yet re-acquired (:mod:`.reacquire`; the pose there is the last one it had),
+    ``occluded = L_t < threshold`` elsewhere (never at F).
     """
     if points not in ("harris", "color"):
         raise ValueError(f"points must be 'harris' or 'color', got {points!r}")
@@ -316,6 +330,7 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
     q = {n: np.zeros((n_frames, 4)) for n in names}
     e = {n: np.zeros(n_frames) for n in names}
     lik = {n: np.ones(n_frames) for n in names}
+    lost = {n: np.zeros(n_frames, bool) for n in names}
     for n in names:
         q[n][frame] = inits[n][0].q_prev
     if bar is not None:
@@ -326,9 +341,9 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
         gray_prev, t_prev = _gray(rgb_f), frame
         for t, rgb in zip(order, source):
             gray = _gray(rgb)
-            for n, (qt, et, lt) in zip(names, _step(feats, gray_prev, gray, rgb, hom[t_prev], hom[t],
-                                                    threshold)):
-                q[n][t], e[n][t], lik[n][t] = qt, et, lt
+            for n, (qt, et, lt, gone) in zip(names, _step(feats, gray_prev, gray, rgb, hom[t_prev], hom[t],
+                                                          threshold)):
+                q[n][t], e[n][t], lik[n][t], lost[n][t] = qt, et, lt, gone
             gray_prev, t_prev = gray, t
             if bar is not None:
                 bar.update(1)
@@ -343,12 +358,12 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
     tracks = {}
     for n in names:
         f0, contour = inits[n]
-        occ = lik[n] < threshold
+        occ = (lik[n] < threshold) & ~lost[n]
         occ[frame] = False
-        qi = interpolate_occluded(q[n], occ)
+        qi = interpolate_occluded(q[n], occ, lost[n])
         tracks[n] = FeatureTrack(name=n, frame=frame, contour_ref=contour.astype(np.float32),
                                  lcat=from_centered(qi, f0.center), confidence=lik[n].copy(),
-                                 error=e[n].copy(), occluded=occ)
+                                 error=e[n].copy(), occluded=occ, lost=lost[n].copy())
     return tracks
 
 

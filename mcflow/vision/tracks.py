@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -33,6 +33,10 @@ class FeatureTrack:
         ``E_t`` of Eq. (2) (mean squared hue/saturation difference) at the final estimate.
     occluded : (T,) bool
         ``L_t < threshold``: the LCAT there is interpolated between the unoccluded neighbours.
+    lost : (T,) bool
+        The feature had left the image and was not yet found again: its LCAT there is the last
+        one the tracker had, and nothing is drawn for it (no cell, no cue). Never also occluded.
+        All False when not given.
     """
 
     name: str
@@ -42,6 +46,17 @@ class FeatureTrack:
     confidence: np.ndarray
     error: np.ndarray
     occluded: np.ndarray
+    lost: np.ndarray | None = field(default=None)
+
+    def __post_init__(self):
+        lost = np.zeros(len(self.lcat), bool) if self.lost is None else np.asarray(self.lost, bool)
+        if lost.shape != (len(self.lcat),):
+            raise ValueError(f"lost must be ({len(self.lcat)},), got {lost.shape}")
+        object.__setattr__(self, "lost", lost)
+
+    def present(self, t: int) -> bool:
+        """Whether the feature is followed at frame t (not lost there)."""
+        return not bool(self.lost[t])
 
     def __len__(self) -> int:
         return len(self.lcat)
@@ -116,7 +131,8 @@ class TrackSet:
             feats[name] = {"frames": [
                 {"t": t, "cx": float(cen[t, 0]), "cy": float(cen[t, 1]), "s": float(ft.lcat[t, 0]),
                  "theta": float(ft.lcat[t, 1]), "u": float(ft.lcat[t, 2]), "v": float(ft.lcat[t, 3]),
-                 "occluded": bool(ft.occluded[t]), "confidence": float(ft.confidence[t])}
+                 "occluded": bool(ft.occluded[t]), "lost": bool(ft.lost[t]),
+                 "confidence": float(ft.confidence[t])}
                 for t in range(len(ft))]}
         return {"fps": float(self.fps), "frames": self.frames, "width": int(self.width),
                 "height": int(self.height), "features": feats,

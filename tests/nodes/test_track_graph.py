@@ -13,7 +13,7 @@ from mcflow.cli import main
 REPO = Path(__file__).resolve().parents[2]
 TRACK = REPO / "graphs" / "track.yaml"
 
-FRAME_KEYS = {"t", "cx", "cy", "s", "theta", "u", "v", "occluded", "confidence"}
+FRAME_KEYS = {"t", "cx", "cy", "s", "theta", "u", "v", "occluded", "lost", "confidence"}
 
 
 @pytest.mark.slow

@@ -75,6 +75,8 @@ def test_cutting_out_and_putting_back_changes_nothing_off_the_soft_edge():
     poly = np.array([[20.3, 14.8], [51.2, 18.1], [47.9, 44.6], [18.8, 40.2]])
 
     class Track:      # the least of a FeatureTrack that cut_cells reads
+        lost = np.zeros(1, bool)
+
         def __len__(self):
             return 1
 
