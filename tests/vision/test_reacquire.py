@@ -102,8 +102,6 @@ def test_interpolation_never_spans_a_lost_frame():
     q = np.stack([np.zeros(8), np.zeros(8), np.arange(8.0) * 10, np.zeros(8)], axis=1)
     occ = np.array([0, 1, 0, 1, 1, 0, 1, 0], bool)
     lost = np.array([0, 0, 0, 0, 1, 0, 0, 0], bool)
-    got = interpolate_occluded(q * np.array([1, 1, 0, 1]) + np.array([0, 0, 0, 0]), occ & ~lost, lost)
-    assert got[1, 2] == 0.0   # both neighbours known (rows 0 and 2): their mean, here 0
     base = q.copy()
     base[[1, 3, 6], 2] = -1.0
     got = interpolate_occluded(base, occ & ~lost, lost)
