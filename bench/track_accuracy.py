@@ -127,17 +127,27 @@ def evaluate(frames, gts: dict[str, tb.GroundTruth], outlines: dict[str, np.ndar
 
 
 def overlapping_pairs(scene) -> list[tuple[str, str]]:
-    """(front, back) pairs of a scene's features that overlap in some frame with the back one partly
-    hidden: the pairs whose depth order the footage shows (features that never meet have none)."""
+    """(front, back) pairs of a scene's features where the front one hides at least a quarter of
+    the back one in some frame (the back one's visibility at most 0.75 while only the front one
+    is near it): the pairs whose depth order the footage shows. Features that never meet, or
+    graze (a tenth of one hidden for a few frames), show none."""
     tr = scene.truth
+    centre = {n: np.asarray(tr.center[n]) for n in tr.features}
+    size = {n: 1.42 * tr.radius[n] * np.asarray(tr.scale[n]) for n in tr.features}
+
+    def near(a, b):
+        return np.linalg.norm(centre[a] - centre[b], axis=1) < size[a] + size[b]
+
     out = []
     for a in tr.features:
         for b in tr.features:
             if tr.depth[a] >= tr.depth[b]:
                 continue
-            reach = 1.42 * (tr.radius[a] * np.asarray(tr.scale[a]) + tr.radius[b] * np.asarray(tr.scale[b]))
-            near = np.linalg.norm(np.asarray(tr.center[a]) - np.asarray(tr.center[b]), axis=1) < reach
-            if np.any(near & (np.asarray(tr.visible[b]) < 0.999)):
+            alone = near(a, b) & (np.asarray(tr.visible[b]) <= 0.75)
+            for c in tr.features:
+                if c not in (a, b) and tr.depth[c] < tr.depth[b]:
+                    alone &= ~near(c, b)
+            if alone.any():
                 out.append((a, b))
     return out
 

@@ -11,6 +11,34 @@ from .tracker import track_features
 from .tracks import TrackSet
 
 
+KEPT_BYTES = 512 * 2**20    # decoded frames kept in memory while a clip is tracked
+
+
+class KeptFrames:
+    """A frame source that keeps the frames it decodes (read-only), up to ``budget`` bytes: each
+    feature is tracked in a pass of its own and the occlusion evidence in one more, and so the clip
+    is decoded once, not once per pass (the frames past the budget are decoded again each pass)."""
+
+    def __init__(self, frames, budget: int = KEPT_BYTES):
+        self.frames, self.budget = frames, int(budget)
+        self._kept: dict[int, np.ndarray] = {}
+        self._bytes = 0
+
+    def __len__(self) -> int:
+        return len(self.frames)
+
+    def get(self, t: int) -> np.ndarray:
+        got = self._kept.get(t)
+        if got is None:
+            got = np.asarray(self.frames.get(t))
+            if self._bytes + got.nbytes <= self.budget:
+                got = got.copy()   # ours alone, so it can be made read-only without touching the source's
+                got.flags.writeable = False
+                self._kept[t] = got
+                self._bytes += got.nbytes
+        return got
+
+
 def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray], frame: int = 0, *,
                fps: float = 30.0, shrink_wrap: bool = True, points: str = "harris", threshold: float = 0.5,
                progress=None, checkpoint=None) -> TrackSet:
@@ -38,6 +66,7 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
     -------
     TrackSet with the occlusion evidence.
     """
+    frames = KeptFrames(frames)
     first = frames.get(frame)
     h, w = first.shape[:2]
     feats = {}
