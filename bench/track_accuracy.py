@@ -85,6 +85,7 @@ def feature_metrics(gt: tb.GroundTruth, mc: tb.McflowRun, name: str, csrt: tb.Cs
                "center_error": err, "lost_frames": np.flatnonzero(lost)}
         if flagged is not None:
             rec["flagged_lost"] = int(flagged.sum())
+            rec["flagged_present"] = int((flagged & gt.present).sum())   # of the frames the object is in
             rec["off50"] = int(np.sum(np.nan_to_num(err, nan=0.0) > 50.0))
             rec["off50_unflagged_of_all"] = int(np.sum(np.nan_to_num(err_all, nan=0.0) > 50.0))
             rec["flagged_frames"] = np.flatnonzero(flagged)
@@ -309,8 +310,9 @@ def figures(results: dict) -> list[list[str]]:
             else:
                 if clip in tb.RIGID_CLIPS:
                     row(clip, ">50 px off, not flagged lost", str(a["off50"]), "0", a["off50"] == 0)
-                share = a["flagged_lost"] / max(a["gt_frames"], 1)
-                row(clip, "frames flagged lost", f"{a['flagged_lost']}/{a['gt_frames']}", "<= 10%", share <= 0.10)
+                share = a["flagged_present"] / max(a["gt_frames"], 1)
+                row(clip, "frames flagged lost (of those it is in)", f"{a['flagged_present']}/{a['gt_frames']}",
+                    "<= 10%", share <= 0.10)
                 row(clip, "p95 px vs CSRT", f"{tb.fmt(a['p95'])} vs {tb.fmt(b['p95'])}", "<= CSRT",
                     a["p95"] is not None and b["p95"] is not None and a["p95"] <= b["p95"])
                 row(clip, "IoU vs CSRT box IoU", f"{tb.fmt(a['iou'], '.3f')} vs {tb.fmt(b['iou'], '.3f')}", ">= CSRT",

@@ -134,7 +134,7 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
     # what lets a partly hidden feature shrink away.
     f.kf.x[0, 1] = _SCALE_DAMP * np.clip(f.kf.x[0, 1], -_SCALE_RATE, _SCALE_RATE)
     f.kf.x[0, 2] = 0.0
-    qp = _keep_in_view(f, f.kf.predict(), rgb.shape, h_cur)
+    qp = f.kf.predict()
     p0 = apply(hinv_prev, map_points(f.q_prev, f.center, f.lk_ref))
     p_guess = apply(hinv_cur, map_points(qp, f.center, f.lk_ref))
     p0 = p0.astype(np.float32).reshape(-1, 1, 2)
@@ -231,26 +231,6 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
         if found is not None and found[2] > lik + _CLEARLY:
             return _reacquired(f, *found)
     return q, e, lik, f.lost
-
-
-def _keep_in_view(f, qp, shape, h_cur):
-    """Pull a lost feature's prediction back to the image (at most half its size outside) and
-    stop it there: a coasting filter must not fly off with the last velocity it saw (a ball
-    lost on a bounce would otherwise leave the frame in a few frames and never be searched for).
-    A confidently tracked feature may leave the image as it likes."""
-    if not f.coasting:
-        return qp
-    h, w = shape[:2]
-    c_img = apply(np.linalg.inv(h_cur), qp[None, 2:4])[0]
-    m = 0.5 * f.size
-    c_new = np.clip(c_img, [-m, -m], [w - 1 + m, h - 1 + m])
-    if np.allclose(c_new, c_img):
-        return qp
-    q = qp.copy()
-    q[2:4] = apply(h_cur, c_new[None])[0]
-    f.kf.x[2:4, 0] = q[2:4]
-    f.kf.x[2:4, 1:] = 0.0
-    return q
 
 
 def _gray(rgb):
