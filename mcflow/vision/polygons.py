@@ -163,6 +163,9 @@ def largest_contour(mask: np.ndarray) -> np.ndarray | None:
 _MAX_SHIFT = 0.05   # largest centroid move of a shrink-wrap, in equivalent diameters
 
 
+_ROUGH = 1.3       # a polygon this many times the wrap's area was drawn round the feature, not on it
+
+
 def _centroid(mask: np.ndarray) -> np.ndarray:
     ys, xs = np.nonzero(mask)
     return np.array([xs.mean(), ys.mean()])
@@ -173,8 +176,11 @@ def shrink_wrap(image: np.ndarray, polygon: np.ndarray, *, iterations: int = 4) 
 
     GrabCut is seeded by the polygon: pixels beyond a small margin outside it are background,
     the margin band probable background, the inside probable foreground, and an eroded core
-    (the deeper half of the polygon's interior) foreground. The largest foreground component's
-    external contour, simplified, is the result.
+    (the deeper half of the polygon's interior) foreground. Where the polygon was drawn round the
+    feature (at least ``_ROUGH`` times the area GrabCut keeps), whatever GrabCut keeps on the
+    polygon's rim is background that runs in across it; it is made background and GrabCut runs
+    again, so the cut moves to the feature's edge. The largest foreground component's external
+    contour, simplified, is the result.
 
     Parameters
     ----------
@@ -222,6 +228,17 @@ def shrink_wrap(image: np.ndarray, polygon: np.ndarray, *, iterations: int = 4) 
     except cv2.error:  # e.g. one class has too few distinct colours for its mixture model
         return poly.copy()
     fg = (seed == cv2.GC_FGD) | (seed == cv2.GC_PR_FGD)
+    leak = fg & inside & ~cv2.erode(inside.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+    if leak.any() and fg.sum() * _ROUGH <= inside.sum():
+        # A polygon drawn round the feature does not touch it: what the wrap holds on the polygon's
+        # rim is background running in across it (a patch whose colours resemble some of the
+        # feature's). Made background there, the cut moves to the feature's own edge.
+        seed[leak] = cv2.GC_BGD
+        try:
+            cv2.grabCut(crop, seed, None, bgd, fgd, int(iterations), cv2.GC_INIT_WITH_MASK)
+        except cv2.error:
+            return poly.copy()
+        fg = (seed == cv2.GC_FGD) | (seed == cv2.GC_PR_FGD)
     contour = largest_contour(fg)
     if contour is None or len(contour) < 3:
         return poly.copy()
