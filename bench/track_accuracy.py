@@ -89,6 +89,7 @@ def feature_metrics(gt: tb.GroundTruth, mc: tb.McflowRun, name: str, csrt: tb.Cs
             rec["off50"] = int(np.sum(np.nan_to_num(err, nan=0.0) > 50.0))
             rec["off50_unflagged_of_all"] = int(np.sum(np.nan_to_num(err_all, nan=0.0) > 50.0))
             rec["flagged_frames"] = np.flatnonzero(flagged)
+            rec["scale"] = mc.scales[name]
         if vis is not None:
             rec["visible"] = tb.error_stats(np.where(vis >= 0.5, err, np.nan))
             rec["occluded"] = tb.error_stats(np.where(vis < 0.5, err, np.nan))
@@ -180,6 +181,12 @@ def run_synthetic(key: str, frames_n: int) -> dict:
             c = np.asarray(scene.truth.center[name])
             outside = (c[:, 0] < 0) | (c[:, 0] > scene.width - 1) | (c[:, 1] < 0) | (c[:, 1] > scene.height - 1)
             mc.update(loss_latency(np.asarray(scene.truth.visible[name]), flagged, outside))
+            true_s = np.asarray(scene.truth.scale[name])
+            seen = (np.asarray(scene.truth.visible[name]) >= 0.99) & ~flagged
+            if np.ptp(true_s) < 1e-9 and seen.any():   # a feature of constant size
+                ratio = np.asarray(mc["scale"])[seen] / true_s[seen] - 1.0
+                mc["scale_drift"] = float(np.max(np.abs(ratio)))
+                mc["scale_drift_end"] = float(abs(np.median(ratio[-10:])))   # the trend, not the jitter
     h = res.pop("_homographies")
     if h is not None:
         res["camera_gap_px_median"] = float(np.median(tb.homography_gap(h, scene.truth.camera, 640, 360)))
@@ -298,6 +305,10 @@ def figures(results: dict) -> list[list[str]]:
                 row(clip, f"{label} median px (visible)".strip(), tb.fmt(vis.get("median")), "<= 1",
                     (vis.get("median") or 0) <= 1.0)
                 row(clip, f"{label} p95 px (visible)".strip(), tb.fmt(vis.get("p95")), "<= 3", (vis.get("p95") or 0) <= 3.0)
+                if "scale_drift" in a:
+                    row(clip, f"{label} constant size: largest |s - 1| (visible)".strip(),
+                        f"{100 * a['scale_drift']:.1f}% (end {100 * a['scale_drift_end']:.1f}%)", "<= 1%",
+                        a["scale_drift"] <= 0.01)
                 occ = a.get("occluded", {}).get("median")
                 if occ is not None:
                     row(clip, f"{label} median px (occluded)".strip(), tb.fmt(occ), "<= 3", occ <= 3.0)

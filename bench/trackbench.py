@@ -389,6 +389,7 @@ class McflowRun:
     centroids: dict[str, np.ndarray] = field(default_factory=dict)
     occluded: dict[str, np.ndarray] = field(default_factory=dict)
     lost: dict[str, np.ndarray] = field(default_factory=dict)
+    scales: dict[str, np.ndarray] = field(default_factory=dict)
     contours: dict[str, list[np.ndarray]] = field(default_factory=dict)
     depth: dict[str, int] | None = None
     seconds: dict[str, float] = field(default_factory=dict)
@@ -426,6 +427,7 @@ def run_mcflow(frames, outlines: dict[str, np.ndarray], frame: int = 0, *, depth
     for name, tr in result.features.items():
         res.centroids[name] = np.asarray(tr.centroid(res.homographies), np.float64)
         res.occluded[name] = np.asarray(tr.occluded, bool)
+        res.scales[name] = np.asarray(tr.lcat[:, 0], np.float64)
         res.lost[name] = np.asarray(getattr(tr, "lost", None) if getattr(tr, "lost", None) is not None
                                     else np.zeros(len(tr.occluded), bool), bool)
         if contours:
