@@ -55,10 +55,11 @@ def crop_box(rgb, pts, pad) -> tuple[int, int, int, int]:
     return x0, y0, x1, y1
 
 
-def pose_cost(f, q, fine, post, org, hinv) -> tuple[float, float]:
+def pose_cost(f, q, fine, post, org, hinv, model=None) -> tuple[float, float]:
     """(cost, E): Eq. (2)'s ``E`` and ``-ln L = lambda E`` plus the colour fit on the same scale
-    (both about 1.4 for a replaced feature), at pose ``q`` in the crop at image ``org``."""
-    e_p = f.model.energy(q, fine, org, hinv)[0]
+    (both about 1.4 for a replaced feature), at pose ``q`` in the crop at image ``org`` (``fine``:
+    its appearance at ``model``'s level, the fine one by default)."""
+    e_p = (model or f.model).energy(q, fine, org, hinv)[0]
     return f.lam * e_p + COLOR_WEIGHT * f.color.normalized(q, post, org, hinv), e_p
 
 
@@ -130,9 +131,7 @@ def redetect(f, rgb, h_cur, coarse_sigma: float):
         fine, coarse, post, org = crop
         extra = f.color.residuals(post, org, hinv, COLOR_STRENGTH * len(f.model.points))
         q1 = f.coarse.model.refine(q0, coarse, org, hinv, free=held, extra=extra)
-        cost = f.lam * f.coarse.model.energy(q1, coarse, org, hinv)[0] + \
-            COLOR_WEIGHT * f.color.normalized(q1, post, org, hinv)
-        coarse_fits.append((cost, len(coarse_fits), q1))
+        coarse_fits.append((pose_cost(f, q1, coarse, post, org, hinv, f.coarse.model)[0], len(coarse_fits), q1))
     best = None
     for _, _, q1 in sorted(coarse_fits)[:_FINISHED]:
         crop = _crop_at(f, rgb, q1, hinv, coarse_sigma)

@@ -54,10 +54,6 @@ class FeatureTrack:
             raise ValueError(f"lost must be ({len(self.lcat)},), got {lost.shape}")
         object.__setattr__(self, "lost", lost)
 
-    def present(self, t: int) -> bool:
-        """Whether the feature is followed at frame t (not lost there)."""
-        return not bool(self.lost[t])
-
     def __len__(self) -> int:
         return len(self.lcat)
 

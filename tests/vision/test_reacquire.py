@@ -113,6 +113,6 @@ def test_feature_track_lost_defaults_and_is_checked():
     n = 5
     ft = FeatureTrack("a", 0, np.zeros((3, 2), np.float32), np.tile([1.0, 0, 0, 0], (n, 1)), np.ones(n),
                       np.zeros(n), np.zeros(n, bool))
-    assert ft.lost.dtype == bool and not ft.lost.any() and ft.present(2)
+    assert ft.lost.dtype == bool and ft.lost.shape == (n,) and not ft.lost.any()
     with pytest.raises(ValueError, match="lost must be"):
         FeatureTrack("a", 0, ft.contour_ref, ft.lcat, ft.confidence, ft.error, ft.occluded, lost=np.zeros(3, bool))
