@@ -86,13 +86,21 @@ def template_search(tmpl: Template, center, qp, rgb, h_cur, radius):
     if x1 - x0 < size[0] or y1 - y0 < size[1]:
         return None
     search = appearance_image(rgb[y0:y1, x0:x1], 1.0)
-    score = cv2.matchTemplate(search, tm_hs, cv2.TM_SQDIFF, mask=cv2.merge([tm] * tm_hs.shape[2]))
-    _, _, loc, _ = cv2.minMaxLoc(score)
-    d_img = np.array([x0 + loc[0] - lo[0], y0 + loc[1] - lo[1]], float)
-    c_img = apply(np.linalg.inv(h_cur), qp[None, 2:4])[0] + d_img
+    return _match(search, (x0, y0), 1, tm_hs, tm, lo, qp, h_cur)[0]
+
+
+def _match(search, origin, factor, hs, mk, lo, qp, h_cur):
+    """``(q, score)``: pose ``qp`` moved by where template ``hs`` (mask ``mk``; its top-left at image
+    ``lo`` when at ``qp``) matches ``search`` best (the appearance of the window at image
+    ``origin``, both reduced by ``factor``), and the mean squared difference per template pixel
+    there."""
+    score = cv2.matchTemplate(search, hs, cv2.TM_SQDIFF, mask=cv2.merge([mk] * hs.shape[2]))
+    best, _, loc, _ = cv2.minMaxLoc(score)
+    d_img = np.array([origin[0] + loc[0] * factor - lo[0], origin[1] + loc[1] * factor - lo[1]], float)
+    c_img = apply(np.linalg.inv(h_cur), np.asarray(qp, np.float64)[None, 2:4])[0] + d_img
     q = np.array(qp, np.float64)
     q[2:4] = apply(h_cur, c_img[None])[0]
-    return q
+    return q, float(best) / float(mk.sum())
 
 
 def template_now(tmpl_f: Template, center, q, fine, origin, h_cur):
@@ -177,10 +185,5 @@ def template_scan(tmpl: Template, center, poses, rgb, h_cur, centre, radius):
             mk = (cv2.resize(mk, size, interpolation=cv2.INTER_AREA) > 0.5).astype(np.float32)
         if mk.sum() < 4 or hs.shape[0] > search.shape[0] or hs.shape[1] > search.shape[1]:
             continue
-        score = cv2.matchTemplate(search, hs, cv2.TM_SQDIFF, mask=cv2.merge([mk] * hs.shape[2]))
-        best, _, loc, _ = cv2.minMaxLoc(score)
-        d_img = np.array([x0 + loc[0] * factor - lo[0], y0 + loc[1] * factor - lo[1]], float)
-        q = qp.copy()
-        q[2:4] = apply(h_cur, (apply(hinv, qp[None, 2:4])[0] + d_img)[None])[0]
-        out.append((q, float(best) / float(mk.sum())))
+        out.append(_match(search, (x0, y0), factor, hs, mk, lo, qp, h_cur))
     return out

@@ -27,7 +27,7 @@ from .appearance import template_scan
 from .lcat import apply
 from .lcat_fit import appearance_image
 
-REACQUIRE = 0.75       # L a whole-frame match needs to end a loss
+REACQUIRE = 0.75       # L a re-detection needs to end a loss
 LOST_INSIDE = 0.5      # share of a feature's points inside the image below which it is lost
 _ROTATIONS = 16        # rotations tried at the colour search's centre (the template: half as many)
 _REFINED = 3           # template matches refined

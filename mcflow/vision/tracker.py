@@ -108,8 +108,8 @@ def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
 
 
 def _while_lost(f, rgb, h_cur):
-    """A lost feature's frame (see :mod:`.reacquire`): re-acquired where the whole-frame search
-    finds it confidently (its motion model restarting there, at rest), else held and flagged."""
+    """A lost feature's frame (see :mod:`.reacquire`): re-acquired where the search round its
+    last confident pose finds it confidently (its motion model restarting there, at rest), else held and flagged."""
     # Long gone, it is looked for every other frame (it is found within two frames of coming back).
     search = f.coasting <= _SEARCH_AFTER or f.coasting % 2 == 0
     found = redetect(f, rgb, h_cur, coarse_sigma(f.size)) if search else None
