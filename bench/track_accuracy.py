@@ -37,7 +37,7 @@ import trackbench as tb  # noqa: E402
 
 SYNTHETIC = {"synth_bounce": ("bounce", "pan"), "synth_pendulum": ("pendulum", "panzoom"),
              "synth_crossing": ("crossing", "panzoom"), "synth_twins": ("twins", "panzoom"),
-             "synth_grow": ("grow", "pan"), "synth_exit": ("exit", "pan")}
+             "synth_grow": ("grow", "pan"), "synth_exit": ("exit", "pan"), "synth_parts": ("parts", "pan")}
 # Caveats of the real GT (from the data README) printed beside each clip's table.
 CAVEATS = {
     "pingpong_bounce": "GT auto (HSV threshold); frames 0-5 amodal circle fits, 6-8 visible part only; "
@@ -118,10 +118,10 @@ def loss_latency(vis: np.ndarray, flagged: np.ndarray, outside: np.ndarray) -> d
 
 
 def evaluate(frames, gts: dict[str, tb.GroundTruth], outlines: dict[str, np.ndarray], frame: int,
-             width: int, height: int) -> dict:
+             width: int, height: int, parents: dict | None = None) -> dict:
     boxes = {k: tb.polygon_box(p, width, height) for k, p in outlines.items()}
     csrt = tb.run_csrt(frames, boxes, frame, backward=True)
-    mc = tb.run_mcflow(frames, outlines, frame, depth=True)
+    mc = tb.run_mcflow(frames, outlines, frame, depth=True, parents=parents)
     feats = {k: feature_metrics(gts[k], mc, k, csrt[k]) for k in outlines}
     return {"outline_frame": frame, "outlines": outlines, "csrt_init_boxes": boxes, "features": feats,
             "mcflow": {"error": mc.error, "notes": mc.notes, "seconds": mc.seconds, "depth": mc.depth},
@@ -168,7 +168,7 @@ def run_synthetic(key: str, frames_n: int) -> dict:
         try:
             res = evaluate(tb.Frames(reader), {n: tb.scene_gt(scene, n) for n in scene.truth.features},
                            {k: np.asarray(v, np.float32) for k, v in scene.outlines.items()}, 0,
-                           scene.width, scene.height)
+                           scene.width, scene.height, parents=scene.parents)
         finally:
             reader.close()
     res.update(kind=kind, camera=camera, size=[scene.width, scene.height], frames=frames_n, gt="exact",

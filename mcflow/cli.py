@@ -13,7 +13,7 @@ from .commands.common import UserError
 
 USER_ERROR = 2
 # the scene kinds of `mcflow synth` (mcflow.synth.SCENE_KINDS, not imported: the CLI starts light)
-SCENES = ("bounce", "pendulum", "crossing", "twins", "grow", "exit")
+SCENES = ("bounce", "pendulum", "crossing", "twins", "grow", "exit", "parts")
 
 
 def _size(text: str) -> int:
@@ -100,7 +100,8 @@ def _parser() -> argparse.ArgumentParser:
                        description="Write a synthetic clip as video, with the frame-0 outlines as JSON (for "
                        "`track`) and the exact ground truth as JSON. Scenes: bounce, pendulum, crossing; and, hard "
                        "to track: twins (two identical balls that cross, among four objects), grow (a box growing "
-                       "threefold as it turns), exit (a ball that leaves the frame and comes back).")
+                       "threefold as it turns), exit (a ball that leaves the frame and comes back), parts (a hand swinging "
+                       "on a turning body, outlined as a part of it).")
     y.add_argument("scene", choices=SCENES)
     y.add_argument("-o", "--output", default="clip.mp4", help="video file, or a folder for PNG frames")
     y.add_argument("--outlines", default="outlines.json", help="outlines JSON to write")

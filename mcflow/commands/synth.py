@@ -40,7 +40,11 @@ def synth(args) -> int:
     except (ValueError, OSError) as e:
         raise UserError(str(e)) from None
     store.put_output(args.output, store.file_hash(args.output))
-    feats = ",\n".join(f'    {json.dumps(k)}: {json.dumps(np_round(v))}' for k, v in scene.outlines.items())
+    def entry(name, outline):
+        pts = json.dumps(np_round(outline))
+        parent = scene.parents.get(name)
+        return pts if parent is None else f'{{"outline": {pts}, "parent": {json.dumps(parent)}}}'
+    feats = ",\n".join(f'    {json.dumps(k)}: {entry(k, v)}' for k, v in scene.outlines.items())
     write_owned(store, args.outlines, f'{{"frame": 0, "features": {{\n{feats}\n}}}}\n')
     if args.truth:
         write_owned(store, args.truth, json.dumps(to_jsonable(scene.truth), indent=1) + "\n")

@@ -43,14 +43,15 @@ class SynthClip(Frames):
 
 
 @node()
-def synthetic(*, scene: Literal["bounce", "pendulum", "crossing", "twins", "grow", "exit"] = "bounce",
+def synthetic(*, scene: Literal["bounce", "pendulum", "crossing", "twins", "grow", "exit", "parts"] = "bounce",
               width: Annotated[int, Range(32, 4096)] = 640, height: Annotated[int, Range(32, 4096)] = 360,
               frames: Annotated[int, Range(1, 100_000)] = 90, fps: Annotated[float, Range(0.1, 1000)] = 30.0,
               seed: Annotated[int, Range(0, 2**31 - 1)] = 0, camera: Literal["static", "pan", "panzoom"] = "static",
               lighting: Annotated[float, Range(-0.99, 0.99)] = 0.0,
               noise: Annotated[float, Range(0, 100)] = 0.0, post: bool = False, code: Code) -> SynthFrames:
     """A synthetic scene with ground truth (bounce, pendulum, crossing; and, hard to track: twins, look-alikes
-    that cross; grow, a box growing threefold as it turns; exit, a ball leaving the frame and coming back);
+    that cross; grow, a box growing threefold as it turns; exit, a ball leaving the frame and coming back;
+    parts, a hand swinging on a turning body, outlined as a part of it);
     `post` adds a static post in front."""
     if width < 16 or height < 16 or frames < 1:
         raise ValueError(f"scene size {width}x{height}, {frames} frames is too small (need >= 16x16, >= 1 frame)")

@@ -1,5 +1,6 @@
 """Synthetic scenes that a tracker finds hard (issue 13): look-alikes that cross, an object that
-grows threefold while it turns, an object that leaves the frame and comes back.
+grows threefold while it turns, an object that leaves the frame and comes back, and a subject in
+two parts (a hand swinging on a turning body).
 
 Same conventions as :mod:`.motion`: poses ``(cx, cy, theta, s)`` in reference pixels, functions of
 the clip phase ``tau = t / (frames - 1)`` so any clip length plays the whole motion.
@@ -158,10 +159,63 @@ class ExitMotion:
         return out
 
 
+# ------------------------------------------------------------------------------- parts
+
+def parts_defaults(rng: np.random.Generator, width: int, height: int) -> dict:
+    """Seeded default options of a parts scene: a box (the body) crossing the view while it turns,
+    and a ball (the hand) held at its edge, swinging to and fro about the body's centre."""
+    unit = min(width, height)
+    half, radius = max(4.0, 0.09 * unit), max(4.0, 0.045 * unit)
+    return {
+        "body_half": half,
+        "hand_radius": radius,
+        "reach": half + 0.6 * radius,
+        "body_path": [[0.2 * width, rng.uniform(0.45, 0.55) * height], [0.8 * width, rng.uniform(0.45, 0.55) * height]],
+        "body_arc": 0.1 * height,
+        "body_spin": rng.uniform(1.4, 1.8),
+        "hand_angle": rng.uniform(-0.3, 0.3),
+        "swing": 0.5,
+        "swings": 1.5,
+        "hues": [[rng.uniform(200, 220), rng.uniform(25, 40), rng.uniform(160, 175)],
+                 [rng.uniform(0, 20), rng.uniform(45, 60), rng.uniform(215, 240)]],
+    }
+
+
+class PartsMotion:
+    """``hand`` (depth 0, a part of ``body``) at ``reach`` from the centre of ``body`` (depth 1), at
+    the angle ``hand_angle + body's turn + swing sin(2 pi swings tau)``; it turns with that angle."""
+
+    NAMES = ("body", "hand")
+    PARENTS = {"hand": "body"}
+
+    def __init__(self, opts: dict, frames: int, fps: float):
+        self.o, self.frames = opts, frames
+        body, hand = (tuple(float(v) for v in h) for h in opts["hues"])
+        half = float(opts["body_half"])
+        self.features = (FeatureSpec("body", "box", half, 0.25 * half, 0.0, 1, "box", body),
+                         FeatureSpec("hand", "disc", float(opts["hand_radius"]), 0.0, 0.0, 0, "ball", hand))
+
+    def bounces(self, index: int, frames: int) -> tuple[float, ...]:
+        return ()
+
+    def pose(self, index: int, t: np.ndarray) -> np.ndarray:
+        tau = clip_phase(t, self.frames)
+        body = arched_path(self.o, "body", tau)
+        if index == 0:
+            return body
+        a = self.o["hand_angle"] + body[..., 2] + self.o["swing"] * np.sin(2 * np.pi * self.o["swings"] * tau)
+        out = body.copy()
+        out[..., 0] += self.o["reach"] * np.cos(a)
+        out[..., 1] += self.o["reach"] * np.sin(a)
+        out[..., 2] = a
+        return out
+
+
 HARD_MODELS = {
     "twins": (twins_defaults, TwinsMotion),
     "grow": (grow_defaults, GrowMotion),
     "exit": (exit_defaults, ExitMotion),
+    "parts": (parts_defaults, PartsMotion),
 }
 
 # every scene kind: those of :mod:`.motion`, then these

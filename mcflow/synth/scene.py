@@ -19,7 +19,7 @@ import numpy as np
 from . import post as _post
 from .hard import KIND_MODELS
 from .motion import camera_path, clip_phase
-from .textures import TEX_SCALE, bounding_radius, feature_texture, hsv_rgb, render_world, shape_sdf
+from .textures import TEX_SCALE, bounding_radius, drawn_outline, feature_texture, hsv_rgb, render_world, shape_sdf
 from .truth import Truth
 
 SCENE_KINDS: tuple[str, ...] = tuple(KIND_MODELS)
@@ -56,7 +56,7 @@ def make_scene(kind: str, *, width: int = 640, height: int = 360, frames: int = 
     ----------
     kind : one of :data:`SCENE_KINDS`: ``"bounce"`` (a ball bouncing on a floor), ``"pendulum"``
         (a bob in simple harmonic motion), ``"crossing"`` (two objects whose paths cross, the front
-        one occluding the back one); and, hard to track (:mod:`.hard`): ``"twins"``, ``"grow"``, ``"exit"``.
+        one occluding the back one); and, hard to track (:mod:`.hard`): ``"twins"``, ``"grow"``, ``"exit"``, ``"parts"``.
     width, height : frame size in pixels (at least 32 each; odd sizes are fine).
     frames, fps : clip length in frames (>= 1) and frame rate (physics is in seconds).
     seed : non-negative integer; drives the world, the feature textures, small variations of the
@@ -378,23 +378,12 @@ class Scene:
         out = {}
         for i, f in enumerate(self._specs):
             rng = np.random.default_rng(np.random.SeedSequence([self.seed, _OUTLINE, i]))
-            n = 16 if f.shape == "disc" else 20
-            ang = 2 * np.pi * (np.arange(n) + rng.uniform(-0.2, 0.2, n)) / n
-            margin = f.size * rng.uniform(0.12, 0.22, n) + 2.0
-            ux, uy = np.cos(ang), np.sin(ang)
-            # Radius where the signed distance along each ray equals the margin (it is monotonic
-            # along rays of a convex shape from its centre): bisection.
-            lo, hi = np.zeros(n), np.full(n, bounding_radius(f.shape, f.size, f.corner) + margin.max() + 1)
-            for _ in range(40):
-                mid = 0.5 * (lo + hi)
-                inside = shape_sdf(f.shape, f.size, f.corner, mid * ux, mid * uy) < margin
-                lo, hi = np.where(inside, mid, lo), np.where(inside, hi, mid)
-            rho = 0.5 * (lo + hi)
-            cx, cy, theta, _ = self._poses[i, 0]
-            a = f.orient0 + theta
-            px = cx + rho * (np.cos(a) * ux - np.sin(a) * uy)
-            py = cy + rho * (np.sin(a) * ux + np.cos(a) * uy)
             # Frame 0 image pixels are reference pixels (H_0 = I).
-            out[f.name] = np.stack([px, py], axis=1).astype(np.float32)
+            out[f.name] = drawn_outline(f, self._poses[i, 0], rng)
             out[f.name].flags.writeable = False
         return out
+
+    @property
+    def parents(self) -> dict[str, str]:
+        """``{part: parent}`` of the features outlined as parts of another (:mod:`mcflow.vision.parts`)."""
+        return dict(getattr(self._motion, "PARENTS", {}))

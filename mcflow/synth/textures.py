@@ -60,6 +60,29 @@ def bounding_radius(shape: str, size: float, corner: float) -> float:
     return float(np.sqrt(2.0) * (size - corner) + corner)
 
 
+def drawn_outline(f, pose, rng: np.random.Generator) -> np.ndarray:
+    """(N, 2) float32 outline of feature spec ``f`` at ``pose`` (cx, cy, theta, s), a little larger
+    than the feature, as a user would draw it: star-shaped about the centroid, N = 16 (disc) or 20,
+    with a margin of 12-22% of its size (+2 px) drawn from ``rng``."""
+    n = 16 if f.shape == "disc" else 20
+    ang = 2 * np.pi * (np.arange(n) + rng.uniform(-0.2, 0.2, n)) / n
+    margin = f.size * rng.uniform(0.12, 0.22, n) + 2.0
+    ux, uy = np.cos(ang), np.sin(ang)
+    # Radius where the signed distance along each ray equals the margin (it is monotonic along rays
+    # of a convex shape from its centre): bisection.
+    lo, hi = np.zeros(n), np.full(n, bounding_radius(f.shape, f.size, f.corner) + margin.max() + 1)
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        inside = shape_sdf(f.shape, f.size, f.corner, mid * ux, mid * uy) < margin
+        lo, hi = np.where(inside, mid, lo), np.where(inside, hi, mid)
+    rho = 0.5 * (lo + hi)
+    cx, cy, theta, _ = pose
+    a = f.orient0 + theta
+    px = cx + rho * (np.cos(a) * ux - np.sin(a) * uy)
+    py = cy + rho * (np.sin(a) * ux + np.cos(a) * uy)
+    return np.stack([px, py], axis=1).astype(np.float32)
+
+
 def _hsv_rgb_many(h: np.ndarray, s: np.ndarray, v: np.ndarray) -> np.ndarray:
     """(n,) hue (degrees), saturation, value -> (n, 3) RGB in [0, 255]."""
     hsv = np.stack([h % 360.0, s, v], axis=1).astype(np.float32)[:, None, :]

@@ -10,7 +10,7 @@ by :mod:`.outline_files`, which never trusts their bytes.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import cv2
@@ -19,6 +19,7 @@ import numpy as np
 from ..log import warn
 from .outline_files import JSON_SHAPE as _JSON_SHAPE
 from .outline_files import OutlineError, read_json, read_label_image, show_path
+from .parts import check_parents, split_part
 from .polygons import first_crossing, largest_contour, polygon_area, polygon_mask, simplify_contour
 
 __all__ = ["OutlineError", "Outlines", "load_outlines", "validate_polygon"]
@@ -47,10 +48,13 @@ class Outlines:
         Closed polygon per feature name (N >= 3, simple, non-zero area), image pixels of ``frame``
         (as drawn: it may stick out of the frame, see :func:`validate_polygon`), in the order given
         by the user.
+    parents : dict[str, str]
+        ``{part: parent}`` for the features outlined as parts of another (:mod:`.parts`).
     """
 
     frame: int
     features: dict[str, np.ndarray]
+    parents: dict[str, str] = field(default_factory=dict)
 
 
 def _where(source: str | None) -> str:
@@ -194,7 +198,7 @@ def _check_clip(f: int, clip_frames: int | None, what: str, fix: str) -> None:
         raise OutlineError(f"{what} drawn in frame {f}, but the clip has frames 0..{clip_frames - 1}; {fix}")
 
 
-def _from_mapping(data, *, names, frame, image_size, clip_frames, source) -> Outlines:
+def _from_mapping(data, *, names, frame, image_size, clip_frames, source, parents=None) -> Outlines:
     where = _where(source)
     if not isinstance(data, dict):
         raise OutlineError(f"outlines{where} must be an object {_JSON_SHAPE}, not {_json_kind(data)}")
@@ -231,15 +235,32 @@ def _from_mapping(data, *, names, frame, image_size, clip_frames, source) -> Out
             raise OutlineError(f"feature(s) {missing!r:.60} have no outline{where} (it has {order!r:.60}); "
                                f"add them or fix the names")
         order = names
-    out = {}
+    out, links = {}, {}
     for n in order:
         if not isinstance(n, str) or not n.strip():
             raise OutlineError(f"outlines{where}: feature name {_nm(n)} must be a non-empty string")
-        out[n] = validate_polygon(n, feats[n], image_size=image_size, source=source)
-    return _frozen(f, out)
+        raw, parent = split_part(n, feats[n], where)
+        out[n] = validate_polygon(n, raw, image_size=image_size, source=source)
+        if parent is not None:
+            links[n] = parent
+    return _frozen(f, out, _merged(links, parents, where))
 
 
-def _from_mask(path: Path, *, names, frame, image_size, clip_frames) -> Outlines:
+def _merged(links: dict, parents, where: str) -> dict:
+    """The file's ``parent`` links and the ``parents`` param together (they must agree)."""
+    if parents is None:
+        return links
+    if not isinstance(parents, dict) or not all(isinstance(k, str) and isinstance(v, str)
+                                                for k, v in parents.items()):
+        raise OutlineError(f"parents must map part names to parent names, e.g. {{racket: body}}; got {parents!r:.60}")
+    for k, v in parents.items():
+        if links.get(k, v) != v:
+            raise OutlineError(f"feature {_nm(k)}{where} has parent {_nm(links[k])} but parents gives {_nm(v)}; "
+                               f"drop one of the two or make them agree")
+    return {**links, **parents}
+
+
+def _from_mask(path: Path, *, names, frame, image_size, clip_frames, parents=None) -> Outlines:
     src = show_path(path)
     labels = read_label_image(path, image_size)
     present = np.unique(labels)
@@ -274,17 +295,18 @@ def _from_mask(path: Path, *, names, frame, image_size, clip_frames) -> Outlines
                                f"pixels); paint the whole feature")
         out[name] = validate_polygon(name, simplify_contour(contour), image_size=(labels.shape[1], labels.shape[0]),
                                      source=src)
-    return _frozen(f, out)
+    return _frozen(f, out, _merged({}, parents, f" in {src}"))
 
 
-def _frozen(frame: int, feats: dict[str, np.ndarray]) -> Outlines:
+def _frozen(frame: int, feats: dict[str, np.ndarray], parents: dict) -> Outlines:
     for a in feats.values():
         a.flags.writeable = False
-    return Outlines(frame=frame, features=feats)
+    return Outlines(frame=frame, features=feats, parents=check_parents(parents, feats))
 
 
 def load_outlines(spec, *, names: list[str] | None = None, frame: int | None = None,
-                  image_size: tuple[int, int] | None = None, clip_frames: int | None = None) -> Outlines:
+                  image_size: tuple[int, int] | None = None, clip_frames: int | None = None,
+                  parents: dict[str, str] | None = None) -> Outlines:
     """Load and validate the user's outlines.
 
     Parameters
@@ -295,6 +317,8 @@ def load_outlines(spec, *, names: list[str] | None = None, frame: int | None = N
         a label mask ``.png``/``.tif``/``.bmp`` (0 background, 1..N feature ids, 8- or 16-bit;
         each id's largest external contour, simplified to ~24-64 vertices); or an inline dict
         shaped like the JSON. Other suffixes are refused (a JPEG's compression blurs the ids).
+        A JSON feature may be ``{"outline": [[x, y], ...], "parent": "NAME"}``: a part of another
+        feature (:mod:`.parts`).
     names : feature names. For a mask, the names of ids 1..N in order (default ``"feature<id>"``);
         for JSON/inline outlines, the features to keep, in this order (each must be present).
     frame : the outline frame ``F`` for a mask (default 0); for JSON/inline, the default when the
@@ -304,6 +328,8 @@ def load_outlines(spec, *, names: list[str] | None = None, frame: int | None = N
         the frame and stay within half a frame of it (see :func:`validate_polygon`), and a mask
         must have this size.
     clip_frames : the number of frames in the clip; when given, ``F`` must be one of them.
+    parents : ``{part: parent}`` links beside (and agreeing with) the file's own; the way to give
+        them for a mask.
 
     Returns
     -------
@@ -318,10 +344,10 @@ def load_outlines(spec, *, names: list[str] | None = None, frame: int | None = N
     if isinstance(spec, Outlines):
         return _from_mapping({"frame": spec.frame, "features": dict(spec.features)},
                              names=_check_names(names, None), frame=frame, image_size=image_size,
-                             clip_frames=clip_frames, source=None)
+                             clip_frames=clip_frames, source=None, parents={**spec.parents, **(parents or {})})
     if isinstance(spec, dict):
         return _from_mapping(spec, names=_check_names(names, "inline outlines"), frame=frame, image_size=image_size,
-                             clip_frames=clip_frames, source="inline outlines")
+                             clip_frames=clip_frames, source="inline outlines", parents=parents)
     if not isinstance(spec, (str, Path)):
         raise OutlineError(f"outlines must be a JSON/PNG path or a dict {_JSON_SHAPE}, got {type(spec).__name__}")
     path = Path(spec)
@@ -341,7 +367,7 @@ def load_outlines(spec, *, names: list[str] | None = None, frame: int | None = N
     suffix = path.suffix.lower()
     if suffix in _MASK_SUFFIXES:
         return _from_mask(path, names=_check_names(names, f"mask {src}"), frame=frame, image_size=image_size,
-                          clip_frames=clip_frames)
+                          clip_frames=clip_frames, parents=parents)
     if suffix in _LOSSY_SUFFIXES:
         raise OutlineError(f"mask {src} is a {suffix[1:].upper()}, whose compression blurs the feature ids; "
                            f"save the mask as PNG")
@@ -351,4 +377,4 @@ def load_outlines(spec, *, names: list[str] | None = None, frame: int | None = N
                            f"mask")
     data = read_json(path)
     return _from_mapping(data, names=_check_names(names, src), frame=frame, image_size=image_size,
-                         clip_frames=clip_frames, source=src)
+                         clip_frames=clip_frames, source=src, parents=parents)

@@ -5,8 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .claims import shared_claims
 from .occlusion import occlusion_evidence
+from .parts import check_parents, tracking_order
 from .polygons import shrink_wrap as wrap
+from .interpolate import occlude_more
 from .tracker import track_features
 from .tracks import TrackSet
 
@@ -41,7 +44,7 @@ class KeptFrames:
 
 def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray], frame: int = 0, *,
                fps: float = 30.0, shrink_wrap: bool = True, points: str = "harris", threshold: float = 0.5,
-               progress=None, checkpoint=None) -> TrackSet:
+               progress=None, checkpoint=None, parents: dict[str, str] | None = None) -> TrackSet:
     """Track the outlined features through a clip and gather who occludes whom (Sec. 3.1-3.2).
 
     Parameters
@@ -57,28 +60,38 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
     shrink_wrap : bool
         Fit each polygon to its feature's edges first (GrabCut); off, the polygon is the feature.
     checkpoint : optional ``get(name)`` / ``put(name, value)`` store of finished parts
-        Each feature is shrink-wrapped and tracked on its own (the tracker never lets one
-        feature's estimate depend on another's, so this gives the same tracks as tracking them
+        Each feature is shrink-wrapped and tracked on its own (only a part's estimate depends on
+        another's, its parent's finished track, so this gives the same tracks as tracking them
         together) and kept there once done: a run killed half-way resumes with the features
         it had finished.
+    parents : ``{part: parent}`` (:mod:`.parts`): parents are tracked first, and carry their parts.
 
     Returns
     -------
-    TrackSet with the occlusion evidence.
+    TrackSet with the occlusion evidence. Where two features claim the same pixels, the one behind
+    (or the less confident) is occluded there (:mod:`.claims`).
     """
     frames = KeptFrames(frames)
     first = frames.get(frame)
     h, w = first.shape[:2]
+    parents = check_parents(parents or {}, outlines)
     feats = {}
-    for name, outline in outlines.items():
+    for name in tracking_order(outlines, parents):
         done = checkpoint.get(f"feature {name}") if checkpoint is not None else None
         if done is None:
+            outline = outlines[name]
             poly = wrap(first, outline) if shrink_wrap else np.asarray(outline, np.float32)
+            carrier = {name: feats[parents[name]]} if name in parents else None
             done = track_features(frames, homographies, {name: poly}, frame, points=points, threshold=threshold,
-                                  progress=progress)[name]
+                                  progress=progress, carriers=carrier)[name]
             if checkpoint is not None:
                 checkpoint.put(f"feature {name}", done)
         feats[name] = done
+    feats = {n: feats[n] for n in outlines}   # the user's order
     evidence = occlusion_evidence(frames, homographies, feats, progress=progress)
+    in_front = {(a, b) for (a, b), n in evidence.items() if n > evidence.get((b, a), 0)}
+    for name, more in shared_claims(feats, in_front, parents).items():
+        feats[name] = occlude_more(feats[name], more, feats[parents[name]] if name in parents else None)
     return TrackSet(fps=float(fps), width=int(w), height=int(h), homographies=np.asarray(homographies),
-                    features=feats, evidence=tuple((a, b, int(n)) for (a, b), n in sorted(evidence.items())))
+                    features=feats, evidence=tuple((a, b, int(n)) for (a, b), n in sorted(evidence.items())),
+                    parents=dict(parents))

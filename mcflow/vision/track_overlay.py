@@ -12,7 +12,8 @@ _COLOURS = [(255, 200, 0), (0, 200, 255), (255, 80, 200), (120, 255, 80), (255, 
 
 def draw_tracks(frame: np.ndarray, tracks: TrackSet, t: int, depth: dict[str, int]) -> np.ndarray:
     """Each feature's contour (solid when visible, thin when occluded), centroid, name, depth code and L_t
-    (where it is lost, only "NAME lost" in the top-left corner).
+    (where it is lost, only "NAME lost" in the top-left corner); a dotted line joins a part's centroid
+    to its parent's (:mod:`.parts`).
 
     Parameters
     ----------
@@ -29,6 +30,10 @@ def draw_tracks(frame: np.ndarray, tracks: TrackSet, t: int, depth: dict[str, in
     """
     out = np.ascontiguousarray(frame).copy()
     h = tracks.homographies[t]
+    for part, parent in sorted(tracks.parents.items()):
+        a, b = tracks.features[part], tracks.features[parent]
+        if not (a.lost[t] or b.lost[t]):
+            _dotted(out, a.centroid_at(t, h), b.centroid_at(t, h))
     for i, (name, ft) in enumerate(sorted(tracks.features.items())):
         col = _COLOURS[i % len(_COLOURS)]
         occluded = bool(ft.occluded[t])
@@ -47,3 +52,12 @@ def draw_tracks(frame: np.ndarray, tracks: TrackSet, t: int, depth: dict[str, in
     cv2.putText(out, f"t={t}", (8, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
     return out
 
+
+
+def _dotted(out: np.ndarray, a: np.ndarray, b: np.ndarray, step: float = 6.0) -> None:
+    """White dots (black-rimmed) every ``step`` px from ``a`` to ``b``."""
+    n = max(int(np.linalg.norm(b - a) / step), 1)
+    for w in np.linspace(0.0, 1.0, n + 1):
+        x, y = np.round(((1 - w) * a + w * b) * 4).astype(int)
+        cv2.circle(out, (int(x), int(y)), 8, (0, 0, 0), -1, cv2.LINE_AA, shift=2)
+        cv2.circle(out, (int(x), int(y)), 4, (255, 255, 255), -1, cv2.LINE_AA, shift=2)

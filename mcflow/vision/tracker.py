@@ -28,8 +28,10 @@ import numpy as np
 
 from .appearance import LEARN_MIN, template_now, template_search
 from .kalman import LcatKalman
+from .interpolate import interpolate_pose
 from .lcat import apply, from_centered
 from .lcat_fit import appearance_image, lcat_to_centered, ransac_lcat
+from .parts import carried, parent_matrices
 from .reacquire import COLOR_STRENGTH, LOST_INSIDE, crop_box, inside_fraction, map_points, pose_cost, redetect
 from .tracked import TrackedFeature, coarse_sigma, init_feature
 from .tracks import FeatureTrack
@@ -100,11 +102,13 @@ def _score_crop(f, rgb, box, cands, hinv_cur):
     return raw, fine, post, org, [c for c, _ in scored], [e for _, e in scored]
 
 
-def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold):
-    """One frame for every feature; returns [(q, E, L, lost)] in ``feats`` order."""
+def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold, carry):
+    """One frame for every feature; returns [(q, E, L, lost)] in ``feats`` order. ``carry[k]`` is
+    None, or the (prev, now) matrices of feature k's parent (:mod:`.parts`)."""
     hinv_prev, hinv_cur = np.linalg.inv(h_prev), np.linalg.inv(h_cur)
     return [_while_lost(f, rgb, h_cur) if f.lost else
-            _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold) for f in feats]
+            _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold, c)
+            for f, c in zip(feats, carry)]
 
 
 def _while_lost(f, rgb, h_cur):
@@ -127,13 +131,18 @@ def _reacquired(f, q, e, lik):
     return q, e, lik, False
 
 
-def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold):
+def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold, carry=None):
     """One frame of one followed feature: (q, E, L, lost)."""
     # Real features change scale by a few percent a frame at most. Scale has no inertia worth
     # predicting: a receding ball's rate changes little, and a rate carried on by the filter is
     # what lets a partly hidden feature shrink away.
     f.kf.x[0, 1] = _SCALE_DAMP * np.clip(f.kf.x[0, 1], -_SCALE_RATE, _SCALE_RATE)
     f.kf.x[0, 2] = 0.0
+    q_carried = None if carry is None else carried(f.q_prev, f.center, *carry)
+    if q_carried is not None and f.coasting:
+        # A part not seen moves with its parent, not on with its own last motion.
+        f.kf.x[:, 0], f.kf.x[:, 1:] = q_carried, 0.0
+        q_carried = None
     qp = f.kf.predict()
     p0 = apply(hinv_prev, map_points(f.q_prev, f.center, f.lk_ref))
     p_guess = apply(hinv_cur, map_points(qp, f.center, f.lk_ref))
@@ -142,8 +151,12 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
     # Two LK runs: from the Kalman prediction, and from zero image motion. The prediction is
     # what carries a fast feature; zero motion is what survives a collision the second-order
     # model did not foresee. RANSAC then decides.
-    cands, corrs = [qp], [(None, None)]
-    for good, p1 in _lk_feature(gray_prev, gray_cur, p0, [p_guess, p0], f.win):
+    cands, corrs, starts = [qp], [(None, None)], [p_guess, p0]
+    if q_carried is not None:   # a part: where its parent's motion would have taken it
+        cands.append(q_carried)
+        corrs.append((None, None))
+        starts.append(apply(hinv_cur, map_points(q_carried, f.center, f.lk_ref)).astype(np.float32).reshape(-1, 1, 2))
+    for good, p1 in _lk_feature(gray_prev, gray_cur, p0, starts, f.win):
         dst = apply(h_cur, p1[good])
         m_r, inl = ransac_lcat(f.lk_ref[good], dst, threshold=2.0)
         if m_r is not None and inl.sum() >= 3 and abs(np.linalg.det(m_r[:2, :2])) > 1e-6:
@@ -237,35 +250,9 @@ def _gray(rgb):
     return cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)
 
 
-def interpolate_occluded(q: np.ndarray, occluded: np.ndarray, lost: np.ndarray | None = None) -> np.ndarray:
-    """Replace occluded rows of ``q`` (T, 4), linear between the nearest unoccluded rows on both
-    sides; runs touching either end of the clip, or a ``lost`` frame (where no pose is known), are
-    left as they are (the filter's coasting).
-
-    Interpolate centred parameters (log s, theta unwrapped, centre x, y) so that the centre
-    moves on a straight line and the scale geometrically.
-    """
-    q = np.array(q, np.float64)
-    lost = np.zeros(len(q), bool) if lost is None else np.asarray(lost, bool)
-    known = np.flatnonzero(~occluded & ~lost)
-    if len(known) == 0:
-        return q
-    lost_before = np.concatenate([[0], np.cumsum(lost)])   # lost frames in [0, t)
-    for t in np.flatnonzero(occluded & ~lost):
-        j = np.searchsorted(known, t)
-        if j == 0 or j == len(known):
-            continue
-        a, b = known[j - 1], known[j]
-        if lost_before[b] > lost_before[a]:
-            continue
-        w = (t - a) / (b - a)
-        q[t] = (1 - w) * q[a] + w * q[b]
-    return q
-
-
 def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int = 0, *,
                    points: str = "harris", lam: float | None = None, threshold: float = 0.5,
-                   progress=None) -> dict:
+                   progress=None, carriers: dict | None = None) -> dict:
     """Track outlined features through a clip (paper Sec. 3.1).
 
     Parameters
@@ -281,6 +268,9 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
         module docstring).
     threshold : ``L_t`` below which a frame is occluded (unless the feature is lost there).
     progress : optional ``progress(total) -> bar`` with ``bar.update(n)`` and ``bar.close()``.
+    carriers : ``{name: FeatureTrack}``, the finished track of the parent of each feature outlined
+        as a part (:mod:`.parts`): the part is carried by its parent's motion, and interpolated
+        relative to it where occluded.
 
     Returns
     -------
@@ -315,14 +305,17 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
         q[n][frame] = inits[n][0].q_prev
     if bar is not None:
         bar.update(1)
+    carriers = carriers or {}
+    moved = {n: parent_matrices(carriers[n].lcat, carriers[n].lost) for n in names if n in carriers}
 
     def run(order, source):
         feats = [_fresh(inits[n][0]) for n in names]
         gray_prev, t_prev = _gray(rgb_f), frame
         for t, rgb in zip(order, source):
             gray = _gray(rgb)
+            carry = [(moved[n][t_prev], moved[n][t]) if n in moved else None for n in names]
             for n, (qt, et, lt, gone) in zip(names, _step(feats, gray_prev, gray, rgb, hom[t_prev], hom[t],
-                                                          threshold)):
+                                                          threshold, carry)):
                 q[n][t], e[n][t], lik[n][t], lost[n][t] = qt, et, lt, gone
             gray_prev, t_prev = gray, t
             if bar is not None:
@@ -340,7 +333,7 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
         f0, contour = inits[n]
         occ = (lik[n] < threshold) & ~lost[n]
         occ[frame] = False
-        qi = interpolate_occluded(q[n], occ, lost[n])
+        qi = interpolate_pose(q[n], occ, lost[n], f0.center, carriers[n].lcat if n in carriers else None)
         tracks[n] = FeatureTrack(name=n, frame=frame, contour_ref=contour.astype(np.float32),
                                  lcat=from_centered(qi, f0.center), confidence=lik[n].copy(),
                                  error=e[n].copy(), occluded=occ, lost=lost[n].copy())

@@ -105,7 +105,8 @@ class TrackSet:
 
     ``evidence`` lists ``(occluder, occluded, count)``: how often feature
     ``occluder`` was seen hiding feature ``occluded`` (Sec. 3.2), from which the ``depth`` node
-    derives the depth order.
+    derives the depth order. ``parents`` maps each feature outlined as a part to its parent
+    (:mod:`mcflow.vision.parts`).
     """
 
     fps: float
@@ -114,6 +115,7 @@ class TrackSet:
     homographies: np.ndarray
     features: dict[str, FeatureTrack]
     evidence: tuple[tuple[str, str, int], ...] = ()
+    parents: dict[str, str] = field(default_factory=dict)
 
     @property
     def frames(self) -> int:
@@ -124,7 +126,7 @@ class TrackSet:
         feats = {}
         for name, ft in self.features.items():
             cen = ft.centroid(self.homographies)
-            feats[name] = {"frames": [
+            feats[name] = {"parent": self.parents.get(name), "frames": [
                 {"t": t, "cx": float(cen[t, 0]), "cy": float(cen[t, 1]), "s": float(ft.lcat[t, 0]),
                  "theta": float(ft.lcat[t, 1]), "u": float(ft.lcat[t, 2]), "v": float(ft.lcat[t, 3]),
                  "occluded": bool(ft.occluded[t]), "lost": bool(ft.lost[t]),

@@ -12,7 +12,7 @@ from mcflow.synth import CAMERAS, SCENE_KINDS, Scene, Truth, make_scene
 
 
 def test_kinds_and_cameras():
-    assert SCENE_KINDS == ("bounce", "pendulum", "crossing", "twins", "grow", "exit")
+    assert SCENE_KINDS == ("bounce", "pendulum", "crossing", "twins", "grow", "exit", "parts")
     assert CAMERAS == ("static", "pan", "panzoom")
 
 

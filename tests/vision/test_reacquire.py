@@ -9,7 +9,8 @@ import pytest
 import mcflow.io as mio
 from mcflow.synth import make_scene
 from mcflow.vision.polygons import shrink_wrap
-from mcflow.vision.tracker import interpolate_occluded, track_features
+from mcflow.vision.interpolate import interpolate_occluded
+from mcflow.vision.tracker import track_features
 from mcflow.vision.tracks import FeatureTrack, TrackSet
 from tests.vision.sources import Source
 

@@ -7,7 +7,8 @@ import mcflow.io as mio
 from mcflow.synth import make_scene
 from mcflow.vision.lcat import lcat_matrix
 from mcflow.vision.polygons import shrink_wrap
-from mcflow.vision.tracker import interpolate_occluded, track_features
+from mcflow.vision.interpolate import interpolate_occluded
+from mcflow.vision.tracker import track_features
 from tests.vision.sources import Progress, Source
 
 W, H, T = 640, 360, 48

@@ -1,4 +1,4 @@
-# expect (explain): param 'scene' must be 'bounce' | 'pendulum' | 'crossing' | 'twins' | 'grow' | 'exit', got {'kind': 'bounce'}
+# expect (explain): param 'scene' must be 'bounce' | 'pendulum' | 'crossing' | 'twins' | 'grow' | 'exit' | 'parts', got {'kind': 'bounce'}
 mcflow: 1
 nodes:
   source: {op: synthetic, params: {scene: {kind: bounce}}}

@@ -1,0 +1,64 @@
+"""Two features may not claim the same pixels (issue 13, item 2).
+
+A tracker that has slid onto a look-alike reports a confident pose on the other object's pixels: two
+features then sit on one object. After tracking, every frame where two features' outlines overlap
+over more than half of the smaller one is a *shared claim*. The feature the occlusion evidence puts
+behind (Sec. 3.2: the depth order's edge between the two) cannot be seen there, so it is marked
+occluded and its pose interpolated from the frames around, as any occlusion is; without evidence
+either way, the less confident of the two gives way. A part and its parent (:mod:`.parts`) may
+overlap: a racket in front of the body is not a second claim on it.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+SHARED = 0.5   # overlap, as a share of the smaller outline's area, that makes a shared claim
+
+
+def _overlap(a: np.ndarray, b: np.ndarray) -> float:
+    """Intersection area of polygons ``a`` and ``b`` over the smaller one's area (rasterised at
+    quarter-pixel precision in their common box); 0 when their boxes do not meet."""
+    lo = np.maximum(a.min(axis=0), b.min(axis=0))
+    hi = np.minimum(a.max(axis=0), b.max(axis=0))
+    if np.any(hi <= lo):
+        return 0.0
+    x0, y0 = np.floor(np.minimum(a.min(axis=0), b.min(axis=0))).astype(int)
+    x1, y1 = np.ceil(np.maximum(a.max(axis=0), b.max(axis=0))).astype(int) + 1
+    scale = 4.0 if max(x1 - x0, y1 - y0) <= 256 else 1.0
+    shape = (int((y1 - y0) * scale) + 1, int((x1 - x0) * scale) + 1)
+    ma, mb = np.zeros(shape, np.uint8), np.zeros(shape, np.uint8)
+    for m, p in ((ma, a), (mb, b)):
+        cv2.fillPoly(m, [np.round((p - (x0, y0)) * scale).astype(np.int32)], 1)
+    smaller = min(int(ma.sum()), int(mb.sum()))
+    return float((ma & mb).sum()) / smaller if smaller else 0.0
+
+
+def shared_claims(features: dict, in_front: set[tuple[str, str]], parents: dict[str, str] | None = None) -> dict[str, np.ndarray]:
+    """``{name: (T,) bool}``: the frames where ``name`` gives way to another feature's claim.
+
+    ``features`` are :class:`~.tracks.FeatureTrack`; ``in_front`` holds ``(front, back)`` pairs
+    (the depth order's edges); lost or already occluded frames are never claims.
+    """
+    parents = parents or {}
+    names = list(features)
+    out = {n: np.zeros(len(features[n]), bool) for n in names}
+    joined = {(a, b) for a, b in parents.items()} | {(b, a) for a, b in parents.items()}
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            if (a, b) in joined:
+                continue
+            fa, fb = features[a], features[b]
+            seen = ~(fa.lost | fb.lost | fa.occluded | fb.occluded)
+            for t in np.flatnonzero(seen):
+                if _overlap(fa.contour(t), fb.contour(t)) <= SHARED:
+                    continue
+                if (a, b) in in_front:
+                    back = b
+                elif (b, a) in in_front:
+                    back = a
+                else:
+                    back = a if fa.confidence[t] < fb.confidence[t] else b
+                out[back][t] = True
+    return out
