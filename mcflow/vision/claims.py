@@ -17,7 +17,7 @@ import numpy as np
 SHARED = 0.5   # overlap, as a share of the smaller outline's area, that makes a shared claim
 
 
-def _overlap(a: np.ndarray, b: np.ndarray) -> float:
+def overlap(a: np.ndarray, b: np.ndarray) -> float:
     """Intersection area of polygons ``a`` and ``b`` over the smaller one's area (rasterised at
     quarter-pixel precision in their common box); 0 when their boxes do not meet."""
     lo = np.maximum(a.min(axis=0), b.min(axis=0))
@@ -35,15 +35,18 @@ def _overlap(a: np.ndarray, b: np.ndarray) -> float:
     return float((ma & mb).sum()) / smaller if smaller else 0.0
 
 
-def shared_claims(features: dict, in_front: set[tuple[str, str]], parents: dict[str, str] | None = None) -> dict[str, np.ndarray]:
+def shared_claims(features: dict, in_front: set[tuple[str, str]], parents: dict[str, str] | None = None,
+                  to_whom: dict | None = None) -> dict[str, np.ndarray]:
     """``{name: (T,) bool}``: the frames where ``name`` gives way to another feature's claim.
 
     ``features`` are :class:`~.tracks.FeatureTrack`; ``in_front`` holds ``(front, back)`` pairs
-    (the depth order's edges); lost or already occluded frames are never claims.
+    (the depth order's edges); lost or already occluded frames are never claims. ``to_whom``, when
+    given, is filled with ``{name: {other, ...}}``: the features ``name`` gave way to.
     """
     parents = parents or {}
     names = list(features)
     out = {n: np.zeros(len(features[n]), bool) for n in names}
+    to_whom = {} if to_whom is None else to_whom
     joined = {(a, b) for a, b in parents.items()} | {(b, a) for a, b in parents.items()}
     for i, a in enumerate(names):
         for b in names[i + 1:]:
@@ -52,7 +55,7 @@ def shared_claims(features: dict, in_front: set[tuple[str, str]], parents: dict[
             fa, fb = features[a], features[b]
             seen = ~(fa.lost | fb.lost | fa.occluded | fb.occluded)
             for t in np.flatnonzero(seen):
-                if _overlap(fa.contour(t), fb.contour(t)) <= SHARED:
+                if overlap(fa.contour(t), fb.contour(t)) <= SHARED:
                     continue
                 if (a, b) in in_front:
                     back = b
@@ -61,4 +64,17 @@ def shared_claims(features: dict, in_front: set[tuple[str, str]], parents: dict[
                 else:
                     back = a if fa.confidence[t] < fb.confidence[t] else b
                 out[back][t] = True
+                to_whom.setdefault(back, set()).add(b if back == a else a)
     return out
+
+
+def claimed(avoid: dict, t: int) -> list[np.ndarray]:
+    """The outlines (compensated) that the tracks ``avoid`` ({name: FeatureTrack}) claim at frame
+    ``t``: where each is seen, neither occluded nor lost."""
+    return [tr.contour(t) for tr in avoid.values() if not (tr.occluded[t] or tr.lost[t])]
+
+
+def takes_claimed(outline: np.ndarray, claims: list[np.ndarray]) -> bool:
+    """Whether ``outline`` would take over more than :data:`SHARED` of one of ``claims`` (or be
+    mostly inside it)."""
+    return any(overlap(outline, c) > SHARED for c in claims)

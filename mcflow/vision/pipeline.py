@@ -15,6 +15,7 @@ from .tracks import TrackSet
 
 
 KEPT_BYTES = 512 * 2**20    # decoded frames kept in memory while a clip is tracked
+RETRACK = 3                 # frames of giving way to another feature's claim after which a feature is tracked again
 
 
 class KeptFrames:
@@ -69,7 +70,9 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
     Returns
     -------
     TrackSet with the occlusion evidence. Where two features claim the same pixels, the one behind
-    (or the less confident) is occluded there (:mod:`.claims`).
+    (or the less confident) gives way (:mod:`.claims`): if it does for :data:`RETRACK` frames or
+    more it is tracked again, refused wherever it would take the other's pixels (so it coasts behind
+    it, as a hidden feature does, instead of following it); what sharing is left is occluded.
     """
     frames = KeptFrames(frames)
     first = frames.get(frame)
@@ -90,7 +93,20 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
     feats = {n: feats[n] for n in outlines}   # the user's order
     evidence = occlusion_evidence(frames, homographies, feats, progress=progress)
     in_front = {(a, b) for (a, b), n in evidence.items() if n > evidence.get((b, a), 0)}
-    for name, more in shared_claims(feats, in_front, parents).items():
+    to_whom: dict[str, set] = {}
+    gave_way = shared_claims(feats, in_front, parents, to_whom)
+    retrack = [n for n in outlines if gave_way[n].sum() >= RETRACK]
+    for name in retrack:   # it slid onto another's pixels: tracked again, kept off them
+        poly = wrap(first, outlines[name]) if shrink_wrap else np.asarray(outlines[name], np.float32)
+        carrier = {name: feats[parents[name]]} if name in parents else None
+        feats[name] = track_features(frames, homographies, {name: poly}, frame, points=points, threshold=threshold,
+                                     progress=progress, carriers=carrier,
+                                     avoid={o: feats[o] for o in sorted(to_whom[name])})[name]
+    if retrack:
+        evidence = occlusion_evidence(frames, homographies, feats, progress=progress)
+        in_front = {(a, b) for (a, b), n in evidence.items() if n > evidence.get((b, a), 0)}
+        gave_way = shared_claims(feats, in_front, parents)
+    for name, more in gave_way.items():
         feats[name] = occlude_more(feats[name], more, feats[parents[name]] if name in parents else None)
     return TrackSet(fps=float(fps), width=int(w), height=int(h), homographies=np.asarray(homographies),
                     features=feats, evidence=tuple((a, b, int(n)) for (a, b), n in sorted(evidence.items())),

@@ -37,6 +37,7 @@ class TrackedFeature:
         self.since_good = 0                 # frames since then
         self.v_good = np.zeros(2)           # the image velocity (compensated px/frame) then
         self.lost = False                   # out of the image, not yet re-acquired (reacquire.py)
+        self.outline = None                 # the contour at frame F, compensated (init_feature)
 
 
 def mask_contour(mask: np.ndarray) -> np.ndarray:
@@ -99,6 +100,7 @@ def init_feature(name, poly_img, rgb, gray, hs_fine, h_ref, points, lam):
                     AdaptiveModel(FeatureModel(grid_ref, vals_c, center, e_occ)), apply(h_ref, lk_img),
                     center, size, lam, q0, template_at_f(hs_fine, mask, h_ref),
                     ColorModel(rgb, mask, h_ref, grid_ref, center, size))
+    feat.outline = contour_ref
     return feat, contour_ref
 
 

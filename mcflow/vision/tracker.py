@@ -27,6 +27,7 @@ import cv2
 import numpy as np
 
 from .appearance import LEARN_MIN, template_now, template_search
+from .claims import claimed, takes_claimed
 from .kalman import LcatKalman
 from .interpolate import interpolate_pose
 from .lcat import apply, from_centered
@@ -102,22 +103,28 @@ def _score_crop(f, rgb, box, cands, hinv_cur):
     return raw, fine, post, org, [c for c, _ in scored], [e for _, e in scored]
 
 
-def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold, carry):
+def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold, carry, claims):
     """One frame for every feature; returns [(q, E, L, lost)] in ``feats`` order. ``carry[k]`` is
-    None, or the (prev, now) matrices of feature k's parent (:mod:`.parts`)."""
+    None, or the (prev, now) matrices of feature k's parent (:mod:`.parts`); ``claims[k]`` the
+    outlines other features hold there, which feature k may not take (:mod:`.claims`)."""
     hinv_prev, hinv_cur = np.linalg.inv(h_prev), np.linalg.inv(h_cur)
-    return [_while_lost(f, rgb, h_cur) if f.lost else
-            _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold, c)
-            for f, c in zip(feats, carry)]
+    return [_while_lost(f, rgb, h_cur, cl) if f.lost else
+            _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold, c, cl)
+            for f, c, cl in zip(feats, carry, claims)]
 
 
-def _while_lost(f, rgb, h_cur):
+def _taken(f, q, claims) -> bool:
+    """Whether pose ``q`` of ``f`` would take pixels another feature holds."""
+    return bool(claims) and takes_claimed(map_points(q, f.center, f.outline), claims)
+
+
+def _while_lost(f, rgb, h_cur, claims=()):
     """A lost feature's frame (see :mod:`.reacquire`): re-acquired where the search round its
     last confident pose finds it confidently (its motion model restarting there, at rest), else held and flagged."""
     # Long gone, it is looked for every other frame (it is found within two frames of coming back).
     search = f.coasting <= _SEARCH_AFTER or f.coasting % 2 == 0
     found = redetect(f, rgb, h_cur, coarse_sigma(f.size)) if search else None
-    if found is None:
+    if found is None or _taken(f, found[0], claims):
         f.coasting += 1
         f.since_good += 1
         return f.q_prev, f.model.e_occ, 0.0, True
@@ -131,7 +138,7 @@ def _reacquired(f, q, e, lik):
     return q, e, lik, False
 
 
-def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold, carry=None):
+def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold, carry=None, claims=()):
     """One frame of one followed feature: (q, E, L, lost)."""
     # Real features change scale by a few percent a frame at most. Scale has no inertia worth
     # predicting: a receding ball's rate changes little, and a rate carried on by the filter is
@@ -215,6 +222,8 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
     # The refinement must not make the fit worse than where it started.
     if pose_cost(f, q_lm, fine, post, org, hinv_cur)[0] > pose_cost(f, start, fine, post, org, hinv_cur)[0]:
         q_lm = start
+    if _taken(f, q_lm, claims):   # on pixels another feature holds: not seen here (it is behind)
+        return _unseen(f, qp)
     e_lm, inside = f.model.energy(q_lm, fine, org, hinv_cur)
     lik = min(np.exp(-f.lam * e_lm), inside)
     q = f.kf.update(q_lm, lik)
@@ -241,9 +250,19 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
         f.lost = True   # mostly outside the image: nothing here can confirm where it is
     elif f.coasting >= _SEARCH_AFTER:   # not seen for a while: perhaps elsewhere
         found = redetect(f, rgb, h_cur, coarse_sigma(f.size))
-        if found is not None and found[2] > lik + _CLEARLY:
+        if found is not None and found[2] > lik + _CLEARLY and not _taken(f, found[0], claims):
             return _reacquired(f, *found)
     return q, e, lik, f.lost
+
+
+def _unseen(f, qp):
+    """A frame with no measurement: the filter's prediction, occluded, nothing learnt."""
+    f.kf.x[:, 2] *= 0.7
+    f.kf.x[0, 1:] = 0.0
+    f.q_prev = qp
+    f.coasting += 1
+    f.since_good += 1
+    return qp, f.model.e_occ, 0.0, False
 
 
 def _gray(rgb):
@@ -252,7 +271,7 @@ def _gray(rgb):
 
 def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int = 0, *,
                    points: str = "harris", lam: float | None = None, threshold: float = 0.5,
-                   progress=None, carriers: dict | None = None) -> dict:
+                   progress=None, carriers: dict | None = None, avoid: dict | None = None) -> dict:
     """Track outlined features through a clip (paper Sec. 3.1).
 
     Parameters
@@ -271,6 +290,8 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
     carriers : ``{name: FeatureTrack}``, the finished track of the parent of each feature outlined
         as a part (:mod:`.parts`): the part is carried by its parent's motion, and interpolated
         relative to it where occluded.
+    avoid : ``{name: FeatureTrack}`` of other features whose pixels these may not take where those
+        are seen (:mod:`.claims`): a pose there is refused, and the feature coasts as if hidden.
 
     Returns
     -------
@@ -314,8 +335,10 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
         for t, rgb in zip(order, source):
             gray = _gray(rgb)
             carry = [(moved[n][t_prev], moved[n][t]) if n in moved else None for n in names]
+            held = claimed(avoid, t) if avoid else []
+            claims = [held] * len(names)
             for n, (qt, et, lt, gone) in zip(names, _step(feats, gray_prev, gray, rgb, hom[t_prev], hom[t],
-                                                          threshold, carry)):
+                                                          threshold, carry, claims)):
                 q[n][t], e[n][t], lik[n][t], lost[n][t] = qt, et, lt, gone
             gray_prev, t_prev = gray, t
             if bar is not None:
@@ -341,8 +364,10 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
 
 
 def _fresh(f: TrackedFeature) -> TrackedFeature:
-    return TrackedFeature(f.name, f.fine.copy(), f.coarse.copy(), f.lk_ref, f.center, f.size, f.lam,
-                    f.q_prev.copy(), f.template_f, f.color)
+    g = TrackedFeature(f.name, f.fine.copy(), f.coarse.copy(), f.lk_ref, f.center, f.size, f.lam,
+                       f.q_prev.copy(), f.template_f, f.color)
+    g.outline = f.outline
+    return g
 
 
 def _backward_frames(get, frame):

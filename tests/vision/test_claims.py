@@ -71,3 +71,33 @@ def test_the_back_twin_is_occluded_through_the_crossing_not_on_its_twin():
     assert back.occluded[hidden].all()
     err = np.linalg.norm(back.centroid(sc.truth.camera) - sc.truth.center["twin_b"], axis=1)
     assert err.max() <= 1.0, err.max()
+
+
+def test_a_tracker_kept_off_its_twins_pixels_does_not_swap_onto_it():
+    """Seed 0 at 640x360: tracked on its own, the back twin follows the front one out of the
+    crossing (hundreds of px off); kept off the front twin's pixels, it coasts behind it and
+    picks its own ball up again; track_clip does that by itself."""
+    from mcflow.vision.tracker import track_features
+
+    sc = make_scene("twins", width=640, height=360, frames=120, seed=0, camera="pan", lighting=0.3, noise=2.0)
+
+    class Frames:
+        def __len__(self):
+            return len(sc)
+
+        def get(self, t):
+            return sc.frame(t)
+
+    frames, hom = Frames(), sc.truth.camera
+    front = track_features(frames, hom, {"twin_a": sc.outlines["twin_a"]}, 0)["twin_a"]
+    alone = track_features(frames, hom, {"twin_b": sc.outlines["twin_b"]}, 0)["twin_b"]
+    kept = track_features(frames, hom, {"twin_b": sc.outlines["twin_b"]}, 0, avoid={"twin_a": front})["twin_b"]
+    seen = sc.truth.visible["twin_b"] >= 0.5
+    truth = sc.truth.center["twin_b"]
+    assert np.linalg.norm(alone.centroid(hom) - truth, axis=1)[seen].max() > 50.0   # the swap this prevents
+    err = np.linalg.norm(kept.centroid(hom) - truth, axis=1)
+    assert err[seen].max() <= 4.0, err[seen].max()
+    whole = track_clip(frames, hom, dict(sc.outlines), 0)
+    for name, ft in whole.features.items():
+        err = np.linalg.norm(ft.centroid(hom) - sc.truth.center[name], axis=1)
+        assert err[sc.truth.visible[name] >= 0.5].max() <= 5.0, name
