@@ -99,6 +99,18 @@ def test_a_feature_left_behind_an_occluder_is_found_where_it_came_out(grow_scene
     assert np.median(err[vis < 0.5]) <= 3.0, "and interpolated through the occlusion"
 
 
+def test_a_box_growing_threefold_as_it_turns_is_followed(grow_scene):
+    """Issue 13, item 1 on synthetic truth: no bound holds the scale back; s and theta follow the
+    box to three times its size through H.264, and it is never taken for occluded."""
+    sc, tracks = grow_scene
+    ft = tracks["box"]
+    err = _errors(sc, ft, "box")
+    assert np.median(err) <= 1.0 and err.max() <= 3.0, (np.median(err), err.max())
+    np.testing.assert_allclose(ft.lcat[:, 0], sc.truth.scale["box"], rtol=0.03)
+    assert np.abs(ft.lcat[:, 1] - sc.truth.angle["box"]).max() <= 0.05
+    assert sc.truth.scale["box"][-1] > 2.9 and not ft.occluded.any() and not ft.lost.any()
+
+
 def test_interpolation_never_spans_a_lost_frame():
     q = np.stack([np.zeros(8), np.zeros(8), np.arange(8.0) * 10, np.zeros(8)], axis=1)
     occ = np.array([0, 1, 0, 1, 1, 0, 1, 0], bool)
