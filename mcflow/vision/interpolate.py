@@ -60,3 +60,38 @@ def interpolate_pose(q: np.ndarray, occluded: np.ndarray, lost: np.ndarray, cent
         return interpolate_occluded(q, occluded, lost)
     mats = parent_matrices(parent_lcat)
     return absolute(interpolate_occluded(relative(q, center, mats), occluded, lost), center, mats, q)
+
+
+def unbracketed_lost(occluded: np.ndarray, lost: np.ndarray, frame: int, keep: int,
+                     off: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(occluded, lost)`` with the drifted tail of every occluded run that nothing brackets turned lost.
+
+    An occluded run between two seen frames is interpolated; one that runs on to the end of the clip
+    (or to the start, before the outline frame ``frame``) or into a lost frame has no pose after it,
+    only the filter's coasting. Past its first ``keep`` frames (counted away from ``frame``), from
+    the first frame where the outline is ``off`` the feature (its colours no longer there) to the
+    run's far end, the coasting has drifted away: those frames are lost (nothing is drawn there)
+    rather than occluded.
+    """
+    occ, lost, off = np.array(occluded, bool), np.array(lost, bool), np.asarray(off, bool)
+    n = len(occ)
+    t = 0
+    while t < n:
+        if not occ[t]:
+            t += 1
+            continue
+        end = t
+        while end + 1 < n and occ[end + 1]:
+            end += 1
+        if t > frame and (end + 1 == n or lost[end + 1]):      # after F, open towards the end
+            hit = np.flatnonzero(off[t + keep:end + 1])
+            if len(hit):
+                a = t + keep + hit[0]
+                occ[a:end + 1], lost[a:end + 1] = False, True
+        elif end < frame and (t == 0 or lost[t - 1]):          # before F, open towards the start
+            hit = np.flatnonzero(off[t:max(end + 1 - keep, t)][::-1])
+            if len(hit):
+                b = end - keep - hit[0]
+                occ[t:b + 1], lost[t:b + 1] = False, True
+        t = end + 1
+    return occ, lost

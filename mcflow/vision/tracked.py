@@ -38,6 +38,7 @@ class TrackedFeature:
         self.v_good = np.zeros(2)           # the image velocity (compensated px/frame) then
         self.lost = False                   # out of the image, not yet re-acquired (reacquire.py)
         self.outline = None                 # the contour at frame F, compensated (init_feature)
+        self.off = False                    # this frame's pose is occluded and off the feature's colours
 
 
 def mask_contour(mask: np.ndarray) -> np.ndarray:

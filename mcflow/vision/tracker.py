@@ -29,7 +29,7 @@ import numpy as np
 from .appearance import LEARN_MIN, template_now, template_search
 from .claims import claimed, takes_claimed
 from .kalman import LcatKalman
-from .interpolate import interpolate_pose
+from .interpolate import interpolate_pose, unbracketed_lost
 from .lcat import apply, from_centered
 from .lcat_fit import appearance_image, lcat_to_centered, ransac_lcat
 from .parts import carried, parent_matrices
@@ -46,6 +46,7 @@ _SCALE_DAMP = 0.9         # per-frame decay of the carried scale rate
 _BLOCK = 16               # frames read at a time for the backward pass
 _SEARCH_AFTER = 3         # frames of low L after which the feature is searched for further afield
 _CLEARLY = 0.25           # how much higher L a re-detection needs than the local estimate's
+OFF_COLOUR = 0.5          # colour fit (0 matched, 1 replaced) past which an occluded outline is off the feature
 
 
 def _frame_getter(frames):
@@ -121,6 +122,7 @@ def _taken(f, q, claims) -> bool:
 def _while_lost(f, rgb, h_cur, claims=()):
     """A lost feature's frame (see :mod:`.reacquire`): re-acquired where the search round its
     last confident pose finds it confidently (its motion model restarting there, at rest), else held and flagged."""
+    f.off = False
     # Long gone, it is looked for every other frame (it is found within two frames of coming back).
     search = f.coasting <= _SEARCH_AFTER or f.coasting % 2 == 0
     found = redetect(f, rgb, h_cur, coarse_sigma(f.size)) if search else None
@@ -139,7 +141,9 @@ def _reacquired(f, q, e, lik):
 
 
 def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold, carry=None, claims=()):
-    """One frame of one followed feature: (q, E, L, lost)."""
+    """One frame of one followed feature: (q, E, L, lost); ``f.off`` says whether an occluded pose
+    sits off the feature's colours."""
+    f.off = False
     # Real features change scale by a few percent a frame at most. Scale has no inertia worth
     # predicting: a receding ball's rate changes little, and a rate carried on by the filter is
     # what lets a partly hidden feature shrink away.
@@ -229,6 +233,7 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
     q = f.kf.update(q_lm, lik)
     e, inside = f.model.energy(q, fine, org, hinv_cur)
     lik = float(min(np.exp(-f.lam * e), inside))
+    f.off = lik < threshold and f.color.normalized(q, post, org, hinv_cur) > OFF_COLOUR
     f.coasting = f.coasting + 1 if lik < threshold else 0
     if f.coasting:   # a constant-velocity guess is safer than a parabola, and slows down
         f.kf.x[:, 2] *= 0.7
@@ -297,7 +302,8 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
     -------
     {name: FeatureTrack} with LCATs in compensated coordinates, ``confidence`` ``L_t`` and
     ``error`` ``E_t`` at the filtered estimate, ``lost`` where the feature had left the image
-    and was not yet re-acquired (:mod:`.reacquire`; the pose there is the last one it had),
+    and was not yet re-acquired (:mod:`.reacquire`; the pose there is the last one it had) or an
+    occlusion nothing closes had drifted off its colours (:func:`.interpolate.unbracketed_lost`),
     ``occluded = L_t < threshold`` elsewhere (never at F).
     """
     if points not in ("harris", "color"):
@@ -322,6 +328,7 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
     e = {n: np.zeros(n_frames) for n in names}
     lik = {n: np.ones(n_frames) for n in names}
     lost = {n: np.zeros(n_frames, bool) for n in names}
+    off = {n: np.zeros(n_frames, bool) for n in names}
     for n in names:
         q[n][frame] = inits[n][0].q_prev
     if bar is not None:
@@ -340,6 +347,8 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
             for n, (qt, et, lt, gone) in zip(names, _step(feats, gray_prev, gray, rgb, hom[t_prev], hom[t],
                                                           threshold, carry, claims)):
                 q[n][t], e[n][t], lik[n][t], lost[n][t] = qt, et, lt, gone
+            for n, f in zip(names, feats):
+                off[n][t] = f.off
             gray_prev, t_prev = gray, t
             if bar is not None:
                 bar.update(1)
@@ -356,6 +365,7 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
         f0, contour = inits[n]
         occ = (lik[n] < threshold) & ~lost[n]
         occ[frame] = False
+        occ, lost[n] = unbracketed_lost(occ, lost[n], frame, _SEARCH_AFTER, off[n])
         qi = interpolate_pose(q[n], occ, lost[n], f0.center, carriers[n].lcat if n in carriers else None)
         tracks[n] = FeatureTrack(name=n, frame=frame, contour_ref=contour.astype(np.float32),
                                  lcat=from_centered(qi, f0.center), confidence=lik[n].copy(),

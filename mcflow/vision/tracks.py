@@ -34,8 +34,10 @@ class FeatureTrack:
     occluded : (T,) bool
         ``L_t < threshold``: the LCAT there is interpolated between the unoccluded neighbours.
     lost : (T,) bool
-        The feature had left the image and was not yet found again: its LCAT there is the last
-        one the tracker had, and nothing is drawn for it (no cell, no cue). Never also occluded.
+        The feature had left the image and was not yet found again, or an occlusion no seen frame
+        closes had drifted off it (:func:`mcflow.vision.interpolate.unbracketed_lost`): its LCAT
+        there is the tracker's last guess, and nothing is drawn for it (no cell, no cue). Never
+        also occluded.
         All False when not given.
     """
 

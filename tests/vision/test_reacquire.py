@@ -111,6 +111,26 @@ def test_a_box_growing_threefold_as_it_turns_is_followed(grow_scene):
     assert sc.truth.scale["box"][-1] > 2.9 and not ft.occluded.any() and not ft.lost.any()
 
 
+def test_an_occlusion_nothing_brackets_is_lost_once_it_drifts_off():
+    from mcflow.vision.interpolate import unbracketed_lost
+
+    b = lambda s: np.array([c == "1" for c in s])   # noqa: E731
+    # F is frame 5. Before F, 0-2 open to the start; 7-8 bracketed; 11-15 open to the end, off from 12.
+    occ, lost = b("1110000110011111"), b("0000000000000000")
+    off = b("1111111111011111")
+    o, l_ = unbracketed_lost(occ, lost, 5, 3, off)
+    # 11-13 are the 3 kept next to their start; 14-15 are off: lost. 0-2: all within 3 of the run's
+    # start (frame 2): kept. 7-8 bracketed: kept whatever the colours say.
+    np.testing.assert_array_equal(o, b("1110000110011100"))
+    np.testing.assert_array_equal(l_, b("0000000000000011"))
+    o, l_ = unbracketed_lost(occ, lost, 5, 3, b("0000000000000000"))
+    np.testing.assert_array_equal(o, occ)                     # still on the feature's colours: occluded
+    occ, lost = b("1111100000111110"), b("0000000000000001")
+    o, l_ = unbracketed_lost(occ, lost, 6, 2, b("0110000000000100"))
+    np.testing.assert_array_equal(o, b("0001100000111000"))   # 0-4 off at 2 (past the 2 next to F): 0-2 lost
+    np.testing.assert_array_equal(l_, b("1110000000000111"))  # 10-14 runs into a lost frame, off from 13
+
+
 def test_interpolation_never_spans_a_lost_frame():
     q = np.stack([np.zeros(8), np.zeros(8), np.arange(8.0) * 10, np.zeros(8)], axis=1)
     occ = np.array([0, 1, 0, 1, 1, 0, 1, 0], bool)
