@@ -8,6 +8,7 @@ from mcflow.vision.claims import shared_claims
 from mcflow.vision.interpolate import occlude_more
 from mcflow.vision.pipeline import track_clip
 from mcflow.vision.tracks import FeatureTrack
+from tests.vision.sources import Source
 
 T = 20
 DISC = np.stack([10 * np.cos(np.linspace(0, 2 * np.pi, 24, endpoint=False)),
@@ -58,14 +59,8 @@ def test_giving_way_interpolates_the_pose_across():
 def test_the_back_twin_is_occluded_through_the_crossing_not_on_its_twin():
     sc = make_scene("twins", width=480, height=270, frames=90, seed=1, camera="pan", lighting=0.3, noise=2.0)
 
-    class Frames:
-        def __len__(self):
-            return len(sc)
 
-        def get(self, t):
-            return sc.frame(t)
-
-    tracks = track_clip(Frames(), sc.truth.camera, dict(sc.outlines), 0)
+    tracks = track_clip(Source(sc), sc.truth.camera, dict(sc.outlines), 0)
     back = tracks.features["twin_b"]
     hidden = sc.truth.visible["twin_b"] < 0.5
     assert back.occluded[hidden].all()
@@ -81,14 +76,8 @@ def test_a_tracker_kept_off_its_twins_pixels_does_not_swap_onto_it():
 
     sc = make_scene("twins", width=640, height=360, frames=120, seed=0, camera="pan", lighting=0.3, noise=2.0)
 
-    class Frames:
-        def __len__(self):
-            return len(sc)
 
-        def get(self, t):
-            return sc.frame(t)
-
-    frames, hom = Frames(), sc.truth.camera
+    frames, hom = Source(sc), sc.truth.camera
     front = track_features(frames, hom, {"twin_a": sc.outlines["twin_a"]}, 0)["twin_a"]
     alone = track_features(frames, hom, {"twin_b": sc.outlines["twin_b"]}, 0)["twin_b"]
     kept = track_features(frames, hom, {"twin_b": sc.outlines["twin_b"]}, 0, avoid={"twin_a": front})["twin_b"]

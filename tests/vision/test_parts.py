@@ -15,6 +15,7 @@ from mcflow.vision.outlines import OutlineError, load_outlines
 from mcflow.vision.parts import absolute, carried, parent_matrices, relative, tracking_order
 from mcflow.vision.pipeline import track_clip
 from mcflow.vision.track_overlay import draw_tracks
+from tests.vision.sources import Source
 from mcflow.vision.interpolate import interpolate_occluded
 
 TRI = [[10, 10], [40, 10], [25, 40]]
@@ -94,14 +95,8 @@ def test_a_hidden_part_turns_with_its_parent():
 def parts_tracked():
     sc = make_scene("parts", width=480, height=270, frames=60, seed=2, camera="pan", noise=2.0)
 
-    class Frames:
-        def __len__(self):
-            return len(sc)
 
-        def get(self, t):
-            return sc.frame(t)
-
-    return sc, track_clip(Frames(), sc.truth.camera, dict(sc.outlines), 0, parents=sc.parents)
+    return sc, track_clip(Source(sc), sc.truth.camera, dict(sc.outlines), 0, parents=sc.parents)
 
 
 def test_both_parts_are_tracked_and_linked(parts_tracked):
