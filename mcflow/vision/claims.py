@@ -7,6 +7,10 @@ behind (Sec. 3.2: the depth order's edge between the two) cannot be seen there, 
 occluded and its pose interpolated from the frames around, as any occlusion is; without evidence
 either way, the less confident of the two gives way. A part and its parent (:mod:`.parts`) may
 overlap: a racket in front of the body is not a second claim on it.
+
+A feature that gives way for several frames has slid onto the other's pixels; it is tracked again
+(:func:`mcflow.vision.pipeline.track_clip`) with the other's outlines where it is seen
+(:func:`claimed`) out of bounds (:func:`takes_claimed`), so that it coasts behind the other.
 """
 
 from __future__ import annotations

@@ -78,36 +78,38 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
     first = frames.get(frame)
     h, w = first.shape[:2]
     parents = check_parents(parents or {}, outlines)
+
+    def track_one(name, avoid=None):
+        poly = wrap(first, outlines[name]) if shrink_wrap else np.asarray(outlines[name], np.float32)
+        carrier = {name: feats[parents[name]]} if name in parents else None
+        return track_features(frames, homographies, {name: poly}, frame, points=points, threshold=threshold,
+                              progress=progress, carriers=carrier, avoid=avoid)[name]
+
     feats = {}
     for name in tracking_order(outlines, parents):
         done = checkpoint.get(f"feature {name}") if checkpoint is not None else None
         if done is None:
-            outline = outlines[name]
-            poly = wrap(first, outline) if shrink_wrap else np.asarray(outline, np.float32)
-            carrier = {name: feats[parents[name]]} if name in parents else None
-            done = track_features(frames, homographies, {name: poly}, frame, points=points, threshold=threshold,
-                                  progress=progress, carriers=carrier)[name]
+            done = track_one(name)
             if checkpoint is not None:
                 checkpoint.put(f"feature {name}", done)
         feats[name] = done
     feats = {n: feats[n] for n in outlines}   # the user's order
     evidence = occlusion_evidence(frames, homographies, feats, progress=progress)
-    in_front = {(a, b) for (a, b), n in evidence.items() if n > evidence.get((b, a), 0)}
     to_whom: dict[str, set] = {}
-    gave_way = shared_claims(feats, in_front, parents, to_whom)
+    gave_way = shared_claims(feats, _in_front(evidence), parents, to_whom)
     retrack = [n for n in outlines if gave_way[n].sum() >= RETRACK]
     for name in retrack:   # it slid onto another's pixels: tracked again, kept off them
-        poly = wrap(first, outlines[name]) if shrink_wrap else np.asarray(outlines[name], np.float32)
-        carrier = {name: feats[parents[name]]} if name in parents else None
-        feats[name] = track_features(frames, homographies, {name: poly}, frame, points=points, threshold=threshold,
-                                     progress=progress, carriers=carrier,
-                                     avoid={o: feats[o] for o in sorted(to_whom[name])})[name]
+        feats[name] = track_one(name, avoid={o: feats[o] for o in sorted(to_whom[name])})
     if retrack:
         evidence = occlusion_evidence(frames, homographies, feats, progress=progress)
-        in_front = {(a, b) for (a, b), n in evidence.items() if n > evidence.get((b, a), 0)}
-        gave_way = shared_claims(feats, in_front, parents)
+        gave_way = shared_claims(feats, _in_front(evidence), parents)
     for name, more in gave_way.items():
         feats[name] = occlude_more(feats[name], more, feats[parents[name]] if name in parents else None)
     return TrackSet(fps=float(fps), width=int(w), height=int(h), homographies=np.asarray(homographies),
                     features=feats, evidence=tuple((a, b, int(n)) for (a, b), n in sorted(evidence.items())),
                     parents=dict(parents))
+
+
+def _in_front(evidence: dict) -> set[tuple[str, str]]:
+    """``(front, back)`` pairs: where the evidence says ``front`` hides ``back`` more often than the reverse."""
+    return {(a, b) for (a, b), n in evidence.items() if n > evidence.get((b, a), 0)}
