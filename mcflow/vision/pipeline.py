@@ -79,11 +79,15 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
     h, w = first.shape[:2]
     parents = check_parents(parents or {}, outlines)
 
+    records: dict = {}   # each feature's frames as first tracked, to resume a re-track from
+
     def track_one(name, avoid=None):
         poly = wrap(first, outlines[name]) if shrink_wrap else np.asarray(outlines[name], np.float32)
         carrier = {name: feats[parents[name]]} if name in parents else None
+        resume = {name: records[name]} if avoid and name in records else None
         return track_features(frames, homographies, {name: poly}, frame, points=points, threshold=threshold,
-                              progress=progress, carriers=carrier, avoid=avoid)[name]
+                              progress=progress, carriers=carrier, avoid=avoid,
+                              record=None if avoid else records, resume=resume)[name]
 
     feats = {}
     for name in tracking_order(outlines, parents):

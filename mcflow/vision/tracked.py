@@ -4,6 +4,8 @@ Lucas-Kanade follows, the templates and the colour model."""
 
 from __future__ import annotations
 
+import copy
+
 import cv2
 import numpy as np
 
@@ -39,6 +41,21 @@ class TrackedFeature:
         self.lost = False                   # out of the image, not yet re-acquired (reacquire.py)
         self.outline = None                 # the contour at frame F, compensated (init_feature)
         self.off = False                    # this frame's pose is occluded and off the feature's colours
+
+    def state(self) -> tuple:
+        """A copy of what tracking changes (the learnt appearance, the filter, the counters), for
+        :meth:`restore`."""
+        return (self.fine.model.values.copy(), self.coarse.model.values.copy(), copy.deepcopy(self.kf),
+                self.q_prev.copy(), self.coasting, self.q_good.copy(), self.since_good, self.v_good.copy(),
+                self.lost, self.template)
+
+    def restore(self, state: tuple) -> None:
+        """Go back to a :meth:`state`: tracking goes on from there as it did then."""
+        fine, coarse, kf, q_prev, self.coasting, q_good, self.since_good, v_good, self.lost, self.template = state
+        self.fine.model.values[...] = fine
+        self.coarse.model.values[...] = coarse
+        self.kf = copy.deepcopy(kf)
+        self.q_prev, self.q_good, self.v_good = q_prev.copy(), q_good.copy(), v_good.copy()
 
 
 def mask_contour(mask: np.ndarray) -> np.ndarray:

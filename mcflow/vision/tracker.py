@@ -29,6 +29,7 @@ import numpy as np
 from .appearance import LEARN_MIN, template_now, template_search
 from .claims import claimed, takes_claimed
 from .kalman import LcatKalman
+from .lk import lk_feature
 from .interpolate import interpolate_pose, unbracketed_lost
 from .lcat import apply, from_centered
 from .lcat_fit import appearance_image, lcat_to_centered, ransac_lcat
@@ -37,9 +38,6 @@ from .reacquire import COLOR_STRENGTH, LOST_INSIDE, crop_box, inside_fraction, m
 from .tracked import TrackedFeature, coarse_sigma, init_feature
 from .tracks import FeatureTrack
 
-_LK = dict(winSize=(21, 21), maxLevel=3,
-           criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03))
-_FB_TOL = 1.5             # forward-backward LK disagreement (px) above which a point is dropped
 _CONFIDENT = 0.9         # L above which a start pose is trusted as it is
 _SCALE_RATE = 0.03        # largest |d log s / dt| the motion model may carry
 _SCALE_DAMP = 0.9         # per-frame decay of the carried scale rate
@@ -55,39 +53,6 @@ def _frame_getter(frames):
 
 def _crop_corners(x0, y0, x1, y1):
     return np.array([[x0, y0], [x1 - 1, y1 - 1]], float)
-
-
-def _lk(gray_prev, gray_cur, p0, p_init, win):
-    """Pyramidal LK of ``p0`` (N, 1, 2) from ``p_init``, with a forward-backward check.
-    Returns ((N,) bool good, (N, 2) positions in frame t)."""
-    if len(p0) == 0:
-        return np.zeros(0, bool), np.zeros((0, 2))
-    kw = dict(_LK, winSize=(win, win))
-    p1, st, _ = cv2.calcOpticalFlowPyrLK(gray_prev, gray_cur, p0, p_init.copy(),
-                                         flags=cv2.OPTFLOW_USE_INITIAL_FLOW, **kw)
-    pb, stb, _ = cv2.calcOpticalFlowPyrLK(gray_cur, gray_prev, p1, p0.copy(),
-                                          flags=cv2.OPTFLOW_USE_INITIAL_FLOW, **kw)
-    fb = np.linalg.norm((pb - p0).reshape(-1, 2), axis=1)
-    return (st.ravel() == 1) & (stb.ravel() == 1) & (fb < _FB_TOL), p1.reshape(-1, 2)
-
-
-def _lk_feature(gray_prev, gray_cur, p0, inits, win):
-    """:func:`_lk` of one feature's points from each of ``inits``, on crops of both frames around
-    the points (LK cost then scales with the feature, not the frame)."""
-    h, w = gray_prev.shape
-    allp = np.vstack([p0.reshape(-1, 2)] + [p.reshape(-1, 2) for p in inits])
-    pad = 2 * win + 8 * (1 << _LK["maxLevel"])
-    x0 = int(np.clip(np.floor(allp[:, 0].min()) - pad, 0, w - 1))
-    y0 = int(np.clip(np.floor(allp[:, 1].min()) - pad, 0, h - 1))
-    x1 = int(np.clip(np.ceil(allp[:, 0].max()) + pad, x0 + 1, w))
-    y1 = int(np.clip(np.ceil(allp[:, 1].max()) + pad, y0 + 1, h))
-    off = np.array([x0, y0], np.float32)
-    gp, gc = gray_prev[y0:y1, x0:x1], gray_cur[y0:y1, x0:x1]
-    out = []
-    for p in inits:
-        good, p1 = _lk(gp, gc, p0 - off, p - off, win)
-        out.append((good, p1 + off))
-    return out
 
 
 def _score_crop(f, rgb, box, cands, hinv_cur):
@@ -155,6 +120,8 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
         f.kf.x[:, 0], f.kf.x[:, 1:] = q_carried, 0.0
         q_carried = None
     qp = f.kf.predict()
+    if _taken(f, qp, claims):   # predicted behind a feature seen there: hidden, nothing to measure
+        return _unseen(f, qp)
     p0 = apply(hinv_prev, map_points(f.q_prev, f.center, f.lk_ref))
     p_guess = apply(hinv_cur, map_points(qp, f.center, f.lk_ref))
     p0 = p0.astype(np.float32).reshape(-1, 1, 2)
@@ -167,7 +134,7 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
         cands.append(q_carried)
         corrs.append((None, None))
         starts.append(apply(hinv_cur, map_points(q_carried, f.center, f.lk_ref)).astype(np.float32).reshape(-1, 1, 2))
-    for good, p1 in _lk_feature(gray_prev, gray_cur, p0, starts, f.win):
+    for good, p1 in lk_feature(gray_prev, gray_cur, p0, starts, f.win):
         dst = apply(h_cur, p1[good])
         m_r, inl = ransac_lcat(f.lk_ref[good], dst, threshold=2.0)
         if m_r is not None and inl.sum() >= 3 and abs(np.linalg.det(m_r[:2, :2])) > 1e-6:
@@ -276,7 +243,8 @@ def _gray(rgb):
 
 def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int = 0, *,
                    points: str = "harris", lam: float | None = None, threshold: float = 0.5,
-                   progress=None, carriers: dict | None = None, avoid: dict | None = None) -> dict:
+                   progress=None, carriers: dict | None = None, avoid: dict | None = None,
+                   record: dict | None = None, resume: dict | None = None) -> dict:
     """Track outlined features through a clip (paper Sec. 3.1).
 
     Parameters
@@ -297,6 +265,11 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
         relative to it where occluded.
     avoid : ``{name: FeatureTrack}`` of other features whose pixels these may not take where those
         are seen (:mod:`.claims`): a pose there is refused, and the feature coasts as if hidden.
+    record : filled with ``{name: {t: (state, q, E, L, lost, off)}}``, every frame's outcome and the
+        state after it, for a later ``resume``.
+    resume : the ``record`` of an earlier run of these features without ``avoid``: in each direction
+        of time, up to 2 frames before the first one whose recorded pose ``avoid`` refuses, that run's
+        outcome is taken as it was, and tracking goes on from its state there.
 
     Returns
     -------
@@ -336,10 +309,23 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
     carriers = carriers or {}
     moved = {n: parent_matrices(carriers[n].lcat, carriers[n].lost) for n in names if n in carriers}
 
-    def run(order, source):
+    def run(order, frames_from):
         feats = [_fresh(inits[n][0]) for n in names]
         gray_prev, t_prev = _gray(rgb_f), frame
-        for t, rgb in zip(order, source):
+        k = _unchanged(order, {n: inits[n][0] for n in names}, resume, avoid or {}) if resume else 0
+        for t in order[:k]:   # what the earlier run found, up to where avoid would have changed it
+            for n in names:
+                _, q[n][t], e[n][t], lik[n][t], lost[n][t], off[n][t] = resume[n][t]
+                if record is not None:
+                    record.setdefault(n, {})[t] = resume[n][t]
+        if k:
+            t_prev, order = order[k - 1], order[k:]
+            gray_prev = _gray(get(t_prev))
+            for n, f in zip(names, feats):
+                f.restore(resume[n][t_prev][0])
+            if bar is not None:
+                bar.update(k)
+        for t, rgb in zip(order, frames_from(order[0]) if order else ()):
             gray = _gray(rgb)
             carry = [(moved[n][t_prev], moved[n][t]) if n in moved else None for n in names]
             held = claimed(avoid, t) if avoid else []
@@ -349,14 +335,14 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
                 q[n][t], e[n][t], lik[n][t], lost[n][t] = qt, et, lt, gone
             for n, f in zip(names, feats):
                 off[n][t] = f.off
+                if record is not None:
+                    record.setdefault(n, {})[t] = (f.state(), q[n][t].copy(), e[n][t], lik[n][t], lost[n][t], f.off)
             gray_prev, t_prev = gray, t
             if bar is not None:
                 bar.update(1)
 
-    fwd = list(range(frame + 1, n_frames))
-    run(fwd, (get(t) for t in fwd))
-    back = list(range(frame - 1, -1, -1))
-    run(back, _backward_frames(get, frame))
+    run(list(range(frame + 1, n_frames)), lambda t0: (get(t) for t in range(t0, n_frames)))
+    run(list(range(frame - 1, -1, -1)), lambda t0: _backward_frames(get, t0 + 1))
     if bar is not None:
         bar.close()
 
@@ -378,6 +364,18 @@ def _fresh(f: TrackedFeature) -> TrackedFeature:
                        f.q_prev.copy(), f.template_f, f.color)
     g.outline = f.outline
     return g
+
+
+def _unchanged(order, feats: dict, resume: dict, avoid: dict) -> int:
+    """How many frames of ``order`` a resumed run takes from the earlier one: up to 2 before the
+    first whose recorded pose (of any of ``feats``, {name: TrackedFeature}) ``avoid`` refuses."""
+    for k, t in enumerate(order):
+        held = claimed(avoid, t)
+        for n, f in feats.items():
+            q_t, gone = resume[n][t][1], resume[n][t][4]
+            if held and not gone and takes_claimed(map_points(q_t, f.center, f.outline), held):
+                return max(k - 2, 0)
+    return len(order)
 
 
 def _backward_frames(get, frame):

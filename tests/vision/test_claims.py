@@ -79,12 +79,19 @@ def test_a_tracker_kept_off_its_twins_pixels_does_not_swap_onto_it():
 
     frames, hom = Source(sc), sc.truth.camera
     front = track_features(frames, hom, {"twin_a": sc.outlines["twin_a"]}, 0)["twin_a"]
-    alone = track_features(frames, hom, {"twin_b": sc.outlines["twin_b"]}, 0)["twin_b"]
+    record = {}
+    alone = track_features(frames, hom, {"twin_b": sc.outlines["twin_b"]}, 0, record=record)["twin_b"]
     kept = track_features(frames, hom, {"twin_b": sc.outlines["twin_b"]}, 0, avoid={"twin_a": front})["twin_b"]
     seen = sc.truth.visible["twin_b"] >= 0.5
     truth = sc.truth.center["twin_b"]
     assert np.linalg.norm(alone.centroid(hom) - truth, axis=1)[seen].max() > 50.0   # the swap this prevents
     err = np.linalg.norm(kept.centroid(hom) - truth, axis=1)
+    assert err[seen].max() <= 4.0, err[seen].max()
+    # Resumed from the first run's record: the same frames until the crossing, and kept off too.
+    resumed = track_features(frames, hom, {"twin_b": sc.outlines["twin_b"]}, 0, avoid={"twin_a": front},
+                             resume=record)["twin_b"]
+    np.testing.assert_array_equal(resumed.lcat[:40], alone.lcat[:40])
+    err = np.linalg.norm(resumed.centroid(hom) - truth, axis=1)
     assert err[seen].max() <= 4.0, err[seen].max()
     whole = track_clip(frames, hom, dict(sc.outlines), 0)
     for name, ft in whole.features.items():
