@@ -265,11 +265,13 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
         relative to it where occluded.
     avoid : ``{name: FeatureTrack}`` of other features whose pixels these may not take where those
         are seen (:mod:`.claims`): a pose there is refused, and the feature coasts as if hidden.
-    record : filled with ``{name: {t: (state, q, E, L, lost, off)}}``, every frame's outcome and the
-        state after it, for a later ``resume``.
+    record : filled with ``{name: {t: (state, q, E, L, lost, off)}}``, every frame's outcome, and
+        the state after it every ``_BLOCK`` frames from F (else None: memory stays a small share of
+        the clip's), for a later ``resume``.
     resume : the ``record`` of an earlier run of these features without ``avoid``: in each direction
-        of time, up to 2 frames before the first one whose recorded pose ``avoid`` refuses, that run's
-        outcome is taken as it was, and tracking goes on from its state there.
+        of time, up to the last state kept at least 2 frames before the first frame whose recorded
+        pose ``avoid`` refuses, that run's outcome is taken as it was, and tracking goes on from
+        its state there.
 
     Returns
     -------
@@ -320,9 +322,10 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
                     record.setdefault(n, {})[t] = resume[n][t]
         if k:
             t_prev, order = order[k - 1], order[k:]
-            gray_prev = _gray(get(t_prev))
-            for n, f in zip(names, feats):
-                f.restore(resume[n][t_prev][0])
+            if order:   # go on from the state kept there
+                gray_prev = _gray(get(t_prev))
+                for n, f in zip(names, feats):
+                    f.restore(resume[n][t_prev][0])
             if bar is not None:
                 bar.update(k)
         for t, rgb in zip(order, frames_from(order[0]) if order else ()):
@@ -336,7 +339,8 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
             for n, f in zip(names, feats):
                 off[n][t] = f.off
                 if record is not None:
-                    record.setdefault(n, {})[t] = (f.state(), q[n][t].copy(), e[n][t], lik[n][t], lost[n][t], f.off)
+                    kept = f.state() if (t - frame) % _BLOCK == 0 else None
+                    record.setdefault(n, {})[t] = (kept, q[n][t].copy(), e[n][t], lik[n][t], lost[n][t], f.off)
             gray_prev, t_prev = gray, t
             if bar is not None:
                 bar.update(1)
@@ -367,15 +371,21 @@ def _fresh(f: TrackedFeature) -> TrackedFeature:
 
 
 def _unchanged(order, feats: dict, resume: dict, avoid: dict) -> int:
-    """How many frames of ``order`` a resumed run takes from the earlier one: up to 2 before the
-    first whose recorded pose (of any of ``feats``, {name: TrackedFeature}) ``avoid`` refuses."""
-    for k, t in enumerate(order):
+    """How many frames of ``order`` a resumed run takes from the earlier one: up to the last kept
+    state at least 2 frames before the first whose recorded pose (of any of ``feats``,
+    {name: TrackedFeature}) ``avoid`` refuses; all of them when none is refused."""
+    k = len(order)
+    for i, t in enumerate(order):
         held = claimed(avoid, t)
-        for n, f in feats.items():
-            q_t, gone = resume[n][t][1], resume[n][t][4]
-            if held and not gone and takes_claimed(map_points(q_t, f.center, f.outline), held):
-                return max(k - 2, 0)
-    return len(order)
+        if held and any(not resume[n][t][4] and takes_claimed(map_points(resume[n][t][1], f.center, f.outline), held)
+                        for n, f in feats.items()):
+            k = max(i - 2, 0)
+            break
+    else:
+        return k
+    while k and any(resume[n][order[k - 1]][0] is None for n in feats):
+        k -= 1
+    return k
 
 
 def _backward_frames(get, frame):

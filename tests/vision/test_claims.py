@@ -97,3 +97,20 @@ def test_a_tracker_kept_off_its_twins_pixels_does_not_swap_onto_it():
     for name, ft in whole.features.items():
         err = np.linalg.norm(ft.centroid(hom) - sc.truth.center[name], axis=1)
         assert err[sc.truth.visible[name] >= 0.5].max() <= 5.0, name
+
+
+def test_a_resumed_run_with_nothing_refused_is_the_recorded_run():
+    """Resumed with an ``avoid`` that never meets the feature, every frame is the earlier run's."""
+    from mcflow.vision.tracker import track_features
+
+    sc = make_scene("crossing", width=320, height=180, frames=40, seed=3)
+    far = track(name="far", xs=np.full(T, -500.0))
+    far = FeatureTrack(name="far", frame=0, contour_ref=far.contour_ref, lcat=np.tile(far.lcat[:1], (40, 1)),
+                       confidence=np.ones(40), error=np.zeros(40), occluded=np.zeros(40, bool))
+    record = {}
+    first = track_features(Source(sc), sc.truth.camera, {"ball": sc.outlines["ball"]}, 0, record=record)["ball"]
+    again = track_features(Source(sc), sc.truth.camera, {"ball": sc.outlines["ball"]}, 0, avoid={"far": far},
+                           resume=record)["ball"]
+    np.testing.assert_array_equal(again.lcat, first.lcat)
+    np.testing.assert_array_equal(again.occluded, first.occluded)
+    assert sum(v[0] is not None for v in record["ball"].values()) <= 40 // 16 + 1   # states kept sparsely
