@@ -14,15 +14,18 @@ from ..op import Range
 def track(frames: Frames, camera: Camera, *, outlines: File | dict | None = None, names: list[str] | None = None,
           frame: Annotated[int, Range(0, 99_999)] | None = None, shrink_wrap: bool = True,
           points: Literal["harris", "color"] = "harris", threshold: Annotated[float, Range(0, 1)] = 0.5,
-          parents: dict[str, str] | None = None, progress: Progress, checkpoint: Checkpoint) -> Tracks:
+          parents: dict[str, str] | None = None, flow: bool = False, progress: Progress,
+          checkpoint: Checkpoint) -> Tracks:
     """Per feature and frame an LCAT, contour, centroid, confidence and occluded flag, plus occlusion evidence.
 
     `outlines`: a JSON file {"frame": F, "features": {NAME: [[x, y], ...]}}, a mask PNG (1..N ids; `names`,
     `frame`), or the same mapping inline; a `synthetic` source brings its own (frame 0) when omitted.
     A part of an articulated subject is {"outline": [[x, y], ...], "parent": NAME} in the file, or named in
     `parents` ({part: parent}, the way for a mask): it is tracked after its parent and carried by it.
-    `shrink_wrap` fits each polygon to the feature's edges first. Each finished feature is kept, so a run
-    killed half-way resumes from there.
+    `shrink_wrap` fits each polygon to the feature's edges first. `flow` also measures a feature that no
+    longer matches its own look by the dense optical flow over its outline (turning, fast-growing or long
+    partly hidden objects; it may ride an occluder of similar colours). Each finished feature is kept, so a
+    run killed half-way resumes from there.
     """
     from ..vision.outlines import load_outlines
     from ..vision.pipeline import track_clip
@@ -39,4 +42,4 @@ def track(frames: Frames, camera: Camera, *, outlines: File | dict | None = None
     out = load_outlines(outlines, names=names, frame=frame, image_size=size, clip_frames=len(frames), parents=parents)
     return track_clip(frames, camera.homographies, dict(out.features), out.frame,
                       fps=float(Fraction(info.get("fps") or "30/1")), shrink_wrap=shrink_wrap, points=points,
-                      threshold=threshold, progress=progress, checkpoint=checkpoint, parents=out.parents)
+                      threshold=threshold, progress=progress, checkpoint=checkpoint, parents=out.parents, flow=flow)

@@ -18,6 +18,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from .reacquire import map_points
+
 SHARED = 0.5   # overlap, as a share of the smaller outline's area, that makes a shared claim
 
 
@@ -82,3 +84,22 @@ def takes_claimed(outline: np.ndarray, claims: list[np.ndarray]) -> bool:
     """Whether ``outline`` would take over more than :data:`SHARED` of one of ``claims`` (or be
     mostly inside it)."""
     return any(overlap(outline, c) > SHARED for c in claims)
+
+
+def unchanged_frames(order, feats: dict, resume: dict, avoid: dict) -> int:
+    """How many frames of ``order`` a re-track resumed from an earlier run's record takes from it
+    as it was (:func:`mcflow.vision.tracker.track_features`): up to the last kept state at least 2
+    frames before the first whose recorded pose (of any of ``feats``, {name: TrackedFeature})
+    ``avoid`` refuses; all of them when none is refused."""
+    k = len(order)
+    for i, t in enumerate(order):
+        held = claimed(avoid, t)
+        if held and any(not resume[n][t][4] and takes_claimed(map_points(resume[n][t][1], f.center, f.outline), held)
+                        for n, f in feats.items()):
+            k = max(i - 2, 0)
+            break
+    else:
+        return k
+    while k and any(resume[n][order[k - 1]][0] is None for n in feats):
+        k -= 1
+    return k

@@ -103,6 +103,14 @@ class ColorModel:
         p = self.lut[(c[..., 0].astype(np.intp) << 10) | (c[..., 1].astype(np.intp) << 5) | c[..., 2]]
         return cv2.GaussianBlur(p, (0, 0), _BLUR)[..., None]
 
+    def at(self, rgb: np.ndarray, pts: np.ndarray) -> np.ndarray:
+        """(N,) unblurred ``P(feature | colour)`` of the pixels of ``rgb`` nearest the image points
+        ``pts`` (N, 2) (clipped to it)."""
+        ij = np.rint(pts).astype(np.intp)
+        np.clip(ij, 0, [rgb.shape[1] - 1, rgb.shape[0] - 1], out=ij)
+        c = rgb[ij[:, 1], ij[:, 0]] >> 3
+        return self.lut[(c[:, 0].astype(np.intp) << 10) | (c[:, 1].astype(np.intp) << 5) | c[:, 2]]
+
     def _energy_at(self, img_pts, p, origin) -> float:
         v, ok = sample(p, img_pts, origin)
         d2 = np.where(ok, (v[:, 0] - self.target) ** 2, 0.25)

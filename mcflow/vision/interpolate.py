@@ -38,6 +38,25 @@ def interpolate_occluded(q: np.ndarray, occluded: np.ndarray, lost: np.ndarray |
     return q
 
 
+def kept_measured(occluded: np.ndarray, measured: np.ndarray, shortest: int) -> np.ndarray:
+    """The ``measured`` frames (an occluded pose measured from what is seen of the feature, see
+    :mod:`.flowfit`) whose pose is kept rather than interpolated: those in occluded runs longer than
+    ``shortest`` frames. Across a short gap the straight line between its ends is the better guess."""
+    occluded, keep = np.asarray(occluded, bool), np.zeros(len(occluded), bool)
+    t, n = 0, len(occluded)
+    while t < n:
+        if not occluded[t]:
+            t += 1
+            continue
+        end = t
+        while end + 1 < n and occluded[end + 1]:
+            end += 1
+        if end - t + 1 > shortest:
+            keep[t:end + 1] = np.asarray(measured, bool)[t:end + 1]
+        t = end + 1
+    return keep
+
+
 def occlude_more(track: FeatureTrack, more: np.ndarray, carrier: FeatureTrack | None = None) -> FeatureTrack:
     """``track`` with the frames ``more`` occluded too, and its pose there interpolated afresh
     (relative to its parent's ``carrier`` track for a part)."""

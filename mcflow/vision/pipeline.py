@@ -45,7 +45,7 @@ class KeptFrames:
 
 def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray], frame: int = 0, *,
                fps: float = 30.0, shrink_wrap: bool = True, points: str = "harris", threshold: float = 0.5,
-               progress=None, checkpoint=None, parents: dict[str, str] | None = None) -> TrackSet:
+               progress=None, checkpoint=None, parents: dict[str, str] | None = None, flow: bool = False) -> TrackSet:
     """Track the outlined features through a clip and gather who occludes whom (Sec. 3.1-3.2).
 
     Parameters
@@ -66,6 +66,7 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
         together) and kept there once done: a run killed half-way resumes with the features
         it had finished.
     parents : ``{part: parent}`` (:mod:`.parts`): parents are tracked first, and carry their parts.
+    flow : measure poorly matching features by the dense flow too (:func:`.tracker.track_features`).
 
     Returns
     -------
@@ -87,7 +88,7 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
         resume = {name: records[name]} if avoid and name in records else None
         return track_features(frames, homographies, {name: poly}, frame, points=points, threshold=threshold,
                               progress=progress, carriers=carrier, avoid=avoid,
-                              record=None if avoid else records, resume=resume)[name]
+                              record=None if avoid else records, resume=resume, flow=flow)[name]
 
     feats = {}
     for name in tracking_order(outlines, parents):

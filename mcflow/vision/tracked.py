@@ -41,6 +41,15 @@ class TrackedFeature:
         self.lost = False                   # out of the image, not yet re-acquired (reacquire.py)
         self.outline = None                 # the contour at frame F, compensated (init_feature)
         self.off = False                    # this frame's pose is occluded and off the feature's colours
+        self.flow_ref = 1.0                 # share of feature colours inside the outline at F (flowfit.py)
+        self.measured = False               # this frame's pose was measured (by the flow) though L is low
+
+    def fresh(self) -> TrackedFeature:
+        """A copy as it was at frame F (nothing learnt), for the other direction of time."""
+        g = TrackedFeature(self.name, self.fine.copy(), self.coarse.copy(), self.lk_ref, self.center, self.size,
+                           self.lam, self.q_prev.copy(), self.template_f, self.color)
+        g.outline, g.flow_ref = self.outline, self.flow_ref
+        return g
 
     def state(self) -> tuple:
         """A copy of what tracking changes (the learnt appearance, the filter, the counters), for
@@ -119,6 +128,10 @@ def init_feature(name, poly_img, rgb, gray, hs_fine, h_ref, points, lam):
                     center, size, lam, q0, template_at_f(hs_fine, mask, h_ref),
                     ColorModel(rgb, mask, h_ref, grid_ref, center, size))
     feat.outline = contour_ref
+    ys, xs = np.nonzero(mask)
+    # The share of the outline's pixels in the feature's colours at F: what the flow's support
+    # (flowfit.py) is measured against.
+    feat.flow_ref = float((feat.color.at(rgb, np.stack([xs, ys], axis=1)) > 0.5).mean())
     return feat, contour_ref
 
 

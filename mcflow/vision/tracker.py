@@ -3,12 +3,15 @@
 Per feature and frame: predict the LCAT with a Kalman filter (second-order motion), track the
 feature's interest points from the previous frame with pyramidal Lucas-Kanade, RANSAC an LCAT
 from the correspondences, search the feature's colour posterior over a window the filter's
-uncertainty sets (:mod:`mcflow.vision.colormodel`), pick the candidate pose with the lowest cost
-(Eq. (2)'s ``-ln L`` plus the colour fit), refine it on Eq. (2) together with the colour term
+uncertainty sets (:mod:`mcflow.vision.colormodel`) and, with ``flow`` on, when none of those matches
+well, the dense flow over its outline (:mod:`mcflow.vision.flowfit`), pick the candidate pose with the lowest
+cost (Eq. (2)'s ``-ln L`` plus the colour fit), refine it on Eq. (2) together with the colour term
 (:mod:`mcflow.vision.lcat_fit`; a refinement that raises the cost is refused), and fuse it into
-the filter with a measurement noise that grows as ``L_t = exp(-lambda E_t)`` falls. Frames where
-``L_t < threshold`` are occluded; their LCAT is finally interpolated between the nearest
-unoccluded frames on both sides (held at the filter's coasting estimate past the last one).
+the filter with a measurement noise that grows as ``L_t = exp(-lambda E_t)`` falls (or as the
+flow's support does, for a pose the flow supports: then it is *measured*). Frames where
+``L_t < threshold`` are occluded; their LCAT is finally interpolated between the nearest unoccluded
+frames on both sides (held at the filter's coasting estimate past the last one), but for the
+measured ones of long occlusions (:func:`.interpolate.kept_measured`).
 A feature that leaves the image is *lost* rather than occluded, and one not seen for a few frames is
 searched for further afield (:mod:`mcflow.vision.reacquire`).
 
@@ -27,15 +30,16 @@ import cv2
 import numpy as np
 
 from .appearance import LEARN_MIN, template_now, template_search
-from .claims import claimed, takes_claimed
+from .claims import claimed, takes_claimed, unchanged_frames
+from .flowfit import flow_pose, near
 from .kalman import LcatKalman
 from .lk import lk_feature
-from .interpolate import interpolate_pose, unbracketed_lost
+from .interpolate import interpolate_pose, kept_measured, unbracketed_lost
 from .lcat import apply, from_centered
 from .lcat_fit import appearance_image, lcat_to_centered, ransac_lcat
 from .parts import carried, parent_matrices
 from .reacquire import COLOR_STRENGTH, LOST_INSIDE, crop_box, inside_fraction, map_points, pose_cost, redetect
-from .tracked import TrackedFeature, coarse_sigma, init_feature
+from .tracked import coarse_sigma, init_feature
 from .tracks import FeatureTrack
 
 _CONFIDENT = 0.9         # L above which a start pose is trusted as it is
@@ -44,15 +48,13 @@ _SCALE_DAMP = 0.9         # per-frame decay of the carried scale rate
 _BLOCK = 16               # frames read at a time for the backward pass
 _SEARCH_AFTER = 3         # frames of low L after which the feature is searched for further afield
 _CLEARLY = 0.25           # how much higher L a re-detection needs than the local estimate's
+_SHORT_GAP = 8            # occluded runs up to this long are interpolated even where measured
+_SUPPORTED = 0.5          # flow support (flowfit.py) above which a pose is measured whatever L says
 OFF_COLOUR = 0.5          # colour fit (0 matched, 1 replaced) past which an occluded outline is off the feature
 
 
 def _frame_getter(frames):
     return frames.get if hasattr(frames, "get") else frames.__getitem__
-
-
-def _crop_corners(x0, y0, x1, y1):
-    return np.array([[x0, y0], [x1 - 1, y1 - 1]], float)
 
 
 def _score_crop(f, rgb, box, cands, hinv_cur):
@@ -69,13 +71,13 @@ def _score_crop(f, rgb, box, cands, hinv_cur):
     return raw, fine, post, org, [c for c, _ in scored], [e for _, e in scored]
 
 
-def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold, carry, claims):
+def _step(feats, gray_prev, gray_cur, rgb, h_prev, h_cur, threshold, carry, claims, flow):
     """One frame for every feature; returns [(q, E, L, lost)] in ``feats`` order. ``carry[k]`` is
     None, or the (prev, now) matrices of feature k's parent (:mod:`.parts`); ``claims[k]`` the
     outlines other features hold there, which feature k may not take (:mod:`.claims`)."""
     hinv_prev, hinv_cur = np.linalg.inv(h_prev), np.linalg.inv(h_cur)
     return [_while_lost(f, rgb, h_cur, cl) if f.lost else
-            _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold, c, cl)
+            _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold, c, cl, flow)
             for f, c, cl in zip(feats, carry, claims)]
 
 
@@ -87,7 +89,7 @@ def _taken(f, q, claims) -> bool:
 def _while_lost(f, rgb, h_cur, claims=()):
     """A lost feature's frame (see :mod:`.reacquire`): re-acquired where the search round its
     last confident pose finds it confidently (its motion model restarting there, at rest), else held and flagged."""
-    f.off = False
+    f.off = f.measured = False
     # Long gone, it is looked for every other frame (it is found within two frames of coming back).
     search = f.coasting <= _SEARCH_AFTER or f.coasting % 2 == 0
     found = redetect(f, rgb, h_cur, coarse_sigma(f.size)) if search else None
@@ -105,13 +107,13 @@ def _reacquired(f, q, e, lik):
     return q, e, lik, False
 
 
-def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold, carry=None, claims=()):
+def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshold, carry=None, claims=(),
+               flow=False):
     """One frame of one followed feature: (q, E, L, lost); ``f.off`` says whether an occluded pose
     sits off the feature's colours."""
-    f.off = False
-    # Real features change scale by a few percent a frame at most. Scale has no inertia worth
-    # predicting: a receding ball's rate changes little, and a rate carried on by the filter is
-    # what lets a partly hidden feature shrink away.
+    f.off = f.measured = False
+    # Real features change scale by a few percent a frame at most. Scale has no inertia worth predicting
+    # (a receding ball's rate changes little); a rate carried on lets a partly hidden feature shrink away.
     f.kf.x[0, 1] = _SCALE_DAMP * np.clip(f.kf.x[0, 1], -_SCALE_RATE, _SCALE_RATE)
     f.kf.x[0, 2] = 0.0
     q_carried = None if carry is None else carried(f.q_prev, f.center, *carry)
@@ -168,7 +170,7 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
         q_s = template_search(f.template, f.center, qp, rgb, h_cur, radius)
         if q_s is not None:
             pts = apply(hinv_cur, map_points(q_s, f.center, f.color.pts))
-            x0, y0, x1, y1 = crop_box(rgb, np.vstack([pts, _crop_corners(x0, y0, x1, y1)]), pad)
+            x0, y0, x1, y1 = crop_box(rgb, np.vstack([pts, [[x0, y0], [x1 - 1, y1 - 1]]]), pad)
             raw, fine, post, org, cs, es = _score_crop(f, rgb, (x0, y0, x1, y1), cands, hinv_cur)
             best = int(np.argmin(cs))
             c_s, e_s = pose_cost(f, q_s, fine, post, org, hinv_cur)
@@ -179,13 +181,28 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
                 cs.append(c_s)
                 es.append(e_s)
                 best = len(cands) - 1
+    fl = None
+    if flow and np.exp(-f.lam * es[best]) < _CONFIDENT:   # not matched well: where did the flow take it?
+        found = flow_pose(f, gray_prev, gray_cur, rgb, np.linalg.inv(hinv_prev), h_cur, f.q_prev)
+        if found is not None and abs(found[0][0] - qp[0]) <= 0.5:
+            fl = found
+            pts = apply(hinv_cur, map_points(fl[0], f.center, f.color.pts))
+            box = crop_box(rgb, np.vstack([pts, [[x0, y0], [x1 - 1, y1 - 1]]]), pad)
+            if box != (x0, y0, x1, y1):
+                x0, y0, x1, y1 = box
+                raw, fine, post, org, cs, es = _score_crop(f, rgb, box, cands, hinv_cur)
+            c_f, e_f = pose_cost(f, fl[0], fine, post, org, hinv_cur)
+            cands, corrs, cs, es = cands + [fl[0]], corrs + [(None, None)], cs + [c_f], es + [e_f]
+            best = int(np.argmin(cs))
     start, corr = cands[best], corrs[best]
     if len(cands) == 1:   # no correspondences: converge on a blurred image first
         coarse = cv2.GaussianBlur(raw, (0, 0), coarse_sigma(f.size))
         start = f.coarse.model.refine(start, coarse, org, hinv_cur)
-    # A partly hidden feature keeps the predicted scale and rotation (see FeatureModel.refine).
+    # A partly hidden feature keeps the predicted scale and rotation (see FeatureModel.refine), unless
+    # the flow moves at least half of it: then the refinement may follow what the flow says.
     free = (True,) * 4
-    if np.exp(-f.lam * es[best]) < _CONFIDENT:
+    supported = fl is not None and fl[1] >= _SUPPORTED
+    if np.exp(-f.lam * es[best]) < _CONFIDENT and not supported:
         free = (False, False, True, True)
         start = np.concatenate([qp[:2], start[2:]])
     extra = f.color.residuals(post, org, hinv_cur, COLOR_STRENGTH * len(f.model.points))
@@ -197,11 +214,14 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
         return _unseen(f, qp)
     e_lm, inside = f.model.energy(q_lm, fine, org, hinv_cur)
     lik = min(np.exp(-f.lam * e_lm), inside)
-    q = f.kf.update(q_lm, lik)
+    # Seen moving with the flow: measured, however different it now looks (or however much is hidden).
+    agree = supported and near(f, q_lm, fl[0])
+    q = f.kf.update(q_lm, max(lik, fl[1]) if agree else lik)
     e, inside = f.model.energy(q, fine, org, hinv_cur)
     lik = float(min(np.exp(-f.lam * e), inside))
+    f.measured = agree and lik < threshold
     f.off = lik < threshold and f.color.normalized(q, post, org, hinv_cur) > OFF_COLOUR
-    f.coasting = f.coasting + 1 if lik < threshold else 0
+    f.coasting = f.coasting + 1 if lik < threshold and not f.measured else 0
     if f.coasting:   # a constant-velocity guess is safer than a parabola, and slows down
         f.kf.x[:, 2] *= 0.7
         # Scale is held: unobserved, its rate only inflates the feature (a blurred ball's
@@ -244,7 +264,7 @@ def _gray(rgb):
 def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int = 0, *,
                    points: str = "harris", lam: float | None = None, threshold: float = 0.5,
                    progress=None, carriers: dict | None = None, avoid: dict | None = None,
-                   record: dict | None = None, resume: dict | None = None) -> dict:
+                   record: dict | None = None, resume: dict | None = None, flow: bool = False) -> dict:
     """Track outlined features through a clip (paper Sec. 3.1).
 
     Parameters
@@ -265,13 +285,16 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
         relative to it where occluded.
     avoid : ``{name: FeatureTrack}`` of other features whose pixels these may not take where those
         are seen (:mod:`.claims`): a pose there is refused, and the feature coasts as if hidden.
-    record : filled with ``{name: {t: (state, q, E, L, lost, off)}}``, every frame's outcome, and
+    record : filled with ``{name: {t: (state, q, E, L, lost, off, measured)}}``, every frame's outcome, and
         the state after it every ``_BLOCK`` frames from F (else None: memory stays a small share of
         the clip's), for a later ``resume``.
     resume : the ``record`` of an earlier run of these features without ``avoid``: in each direction
         of time, up to the last state kept at least 2 frames before the first frame whose recorded
         pose ``avoid`` refuses, that run's outcome is taken as it was, and tracking goes on from
         its state there.
+    flow : also measure a feature that matches poorly by the dense flow over its outline
+        (:mod:`.flowfit`): it follows vehicles that turn and grow, and long partial occlusions, but
+        may ride an occluder whose colours resemble the feature's (off by default).
 
     Returns
     -------
@@ -304,6 +327,7 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
     lik = {n: np.ones(n_frames) for n in names}
     lost = {n: np.zeros(n_frames, bool) for n in names}
     off = {n: np.zeros(n_frames, bool) for n in names}
+    measured = {n: np.zeros(n_frames, bool) for n in names}
     for n in names:
         q[n][frame] = inits[n][0].q_prev
     if bar is not None:
@@ -312,12 +336,12 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
     moved = {n: parent_matrices(carriers[n].lcat, carriers[n].lost) for n in names if n in carriers}
 
     def run(order, frames_from):
-        feats = [_fresh(inits[n][0]) for n in names]
+        feats = [inits[n][0].fresh() for n in names]
         gray_prev, t_prev = _gray(rgb_f), frame
-        k = _unchanged(order, {n: inits[n][0] for n in names}, resume, avoid or {}) if resume else 0
+        k = unchanged_frames(order, {n: inits[n][0] for n in names}, resume, avoid or {}) if resume else 0
         for t in order[:k]:   # what the earlier run found, up to where avoid would have changed it
             for n in names:
-                _, q[n][t], e[n][t], lik[n][t], lost[n][t], off[n][t] = resume[n][t]
+                _, q[n][t], e[n][t], lik[n][t], lost[n][t], off[n][t], measured[n][t] = resume[n][t]
                 if record is not None:
                     record.setdefault(n, {})[t] = resume[n][t]
         if k:
@@ -334,13 +358,14 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
             held = claimed(avoid, t) if avoid else []
             claims = [held] * len(names)
             for n, (qt, et, lt, gone) in zip(names, _step(feats, gray_prev, gray, rgb, hom[t_prev], hom[t],
-                                                          threshold, carry, claims)):
+                                                          threshold, carry, claims, flow)):
                 q[n][t], e[n][t], lik[n][t], lost[n][t] = qt, et, lt, gone
             for n, f in zip(names, feats):
-                off[n][t] = f.off
+                off[n][t], measured[n][t] = f.off, f.measured
                 if record is not None:
                     kept = f.state() if (t - frame) % _BLOCK == 0 else None
-                    record.setdefault(n, {})[t] = (kept, q[n][t].copy(), e[n][t], lik[n][t], lost[n][t], f.off)
+                    record.setdefault(n, {})[t] = (kept, q[n][t].copy(), e[n][t], lik[n][t], lost[n][t], f.off,
+                                                   f.measured)
             gray_prev, t_prev = gray, t
             if bar is not None:
                 bar.update(1)
@@ -355,37 +380,14 @@ def track_features(frames, homographies: np.ndarray, outlines: dict, frame: int 
         f0, contour = inits[n]
         occ = (lik[n] < threshold) & ~lost[n]
         occ[frame] = False
-        occ, lost[n] = unbracketed_lost(occ, lost[n], frame, _SEARCH_AFTER, off[n])
+        meas = kept_measured(occ, measured[n] & ~off[n], _SHORT_GAP)   # occluded, measured on its colours: kept
+        occ, lost[n] = unbracketed_lost(occ & ~meas, lost[n], frame, _SEARCH_AFTER, off[n])
         qi = interpolate_pose(q[n], occ, lost[n], f0.center, carriers[n].lcat if n in carriers else None)
+        occ |= meas & ~lost[n]
         tracks[n] = FeatureTrack(name=n, frame=frame, contour_ref=contour.astype(np.float32),
                                  lcat=from_centered(qi, f0.center), confidence=lik[n].copy(),
                                  error=e[n].copy(), occluded=occ, lost=lost[n].copy())
     return tracks
-
-
-def _fresh(f: TrackedFeature) -> TrackedFeature:
-    g = TrackedFeature(f.name, f.fine.copy(), f.coarse.copy(), f.lk_ref, f.center, f.size, f.lam,
-                       f.q_prev.copy(), f.template_f, f.color)
-    g.outline = f.outline
-    return g
-
-
-def _unchanged(order, feats: dict, resume: dict, avoid: dict) -> int:
-    """How many frames of ``order`` a resumed run takes from the earlier one: up to the last kept
-    state at least 2 frames before the first whose recorded pose (of any of ``feats``,
-    {name: TrackedFeature}) ``avoid`` refuses; all of them when none is refused."""
-    k = len(order)
-    for i, t in enumerate(order):
-        held = claimed(avoid, t)
-        if held and any(not resume[n][t][4] and takes_claimed(map_points(resume[n][t][1], f.center, f.outline), held)
-                        for n, f in feats.items()):
-            k = max(i - 2, 0)
-            break
-    else:
-        return k
-    while k and any(resume[n][order[k - 1]][0] is None for n in feats):
-        k -= 1
-    return k
 
 
 def _backward_frames(get, frame):

@@ -55,6 +55,26 @@ def test_track_graph_exports_the_schema_and_tracks_the_crossing(workdir):
 
 
 @pytest.mark.slow
+def test_the_flow_measurement_is_a_track_param_and_keeps_the_crossing_tracked(workdir):
+    assert main(["synth", "crossing", "-o", "c.mp4", "--outlines", "o.json", "--truth", "truth.json",
+                 "--frames", "48", "--size", "480x270", "--camera", "pan", "--lighting", "0.3",
+                 "--noise", "2", "--seed", "3"]) == 0
+    sets = ["--set", "source.path=c.mp4", "--set", "track.outlines=o.json", "--set", "track.flow=true"]
+    assert main(["export", str(TRACK), "track", *sets, "-o", "tracks.json"]) == 0
+    assert main(["export", str(TRACK), "depth", *sets, "-o", "depth.json"]) == 0
+    js = json.loads((workdir / "tracks.json").read_text())
+    truth = json.loads((workdir / "truth.json").read_text())
+    assert json.loads((workdir / "depth.json").read_text())["depth"] == truth["depth"]
+    for name in ("ball", "box"):
+        est = np.array([[f["cx"], f["cy"]] for f in js["features"][name]["frames"]])
+        err = np.linalg.norm(est - np.asarray(truth["center"][name]), axis=1)
+        vis = np.asarray(truth["visible"][name])
+        assert np.median(err[vis > 0.8]) <= 1.0 and np.percentile(err[vis > 0.8], 95) <= 3.0, name
+        if (vis < 0.5).any():
+            assert np.median(err[vis < 0.5]) <= 3.0, name
+
+
+@pytest.mark.slow
 def test_camera_can_exclude_the_outlined_features(workdir):
     assert main(["synth", "bounce", "-o", "c.mp4", "--outlines", "o.json", "--truth", "truth.json",
                  "--frames", "24", "--size", "320x180", "--camera", "panzoom"]) == 0
