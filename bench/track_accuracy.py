@@ -118,10 +118,10 @@ def loss_latency(vis: np.ndarray, flagged: np.ndarray, outside: np.ndarray) -> d
 
 
 def evaluate(frames, gts: dict[str, tb.GroundTruth], outlines: dict[str, np.ndarray], frame: int,
-             width: int, height: int, parents: dict | None = None) -> dict:
+             width: int, height: int, parents: dict | None = None, flow: bool = False) -> dict:
     boxes = {k: tb.polygon_box(p, width, height) for k, p in outlines.items()}
     csrt = tb.run_csrt(frames, boxes, frame, backward=True)
-    mc = tb.run_mcflow(frames, outlines, frame, depth=True, parents=parents)
+    mc = tb.run_mcflow(frames, outlines, frame, depth=True, parents=parents, flow=flow)
     feats = {k: feature_metrics(gts[k], mc, k, csrt[k]) for k in outlines}
     return {"outline_frame": frame, "outlines": outlines, "csrt_init_boxes": boxes, "features": feats,
             "mcflow": {"error": mc.error, "notes": mc.notes, "seconds": mc.seconds, "depth": mc.depth},
@@ -154,7 +154,7 @@ def overlapping_pairs(scene) -> list[tuple[str, str]]:
     return out
 
 
-def run_synthetic(key: str, frames_n: int) -> dict:
+def run_synthetic(key: str, frames_n: int, flow: bool = False) -> dict:
     from mcflow.synth import make_scene
 
     kind, camera = SYNTHETIC[key]
@@ -168,7 +168,7 @@ def run_synthetic(key: str, frames_n: int) -> dict:
         try:
             res = evaluate(tb.Frames(reader), {n: tb.scene_gt(scene, n) for n in scene.truth.features},
                            {k: np.asarray(v, np.float32) for k, v in scene.outlines.items()}, 0,
-                           scene.width, scene.height, parents=scene.parents)
+                           scene.width, scene.height, parents=scene.parents, flow=flow)
         finally:
             reader.close()
     res.update(kind=kind, camera=camera, size=[scene.width, scene.height], frames=frames_n, gt="exact",
@@ -193,13 +193,13 @@ def run_synthetic(key: str, frames_n: int) -> dict:
     return res
 
 
-def run_real(clip: str) -> dict:
+def run_real(clip: str, flow: bool = False) -> dict:
     d = tb.DATA / clip
     gt = tb.load_clip_gt(d)
     f = tb.outline_frame(gt)
     outline = tb.outline_from_mask(gt.mask(f))
     frames = tb.open_clip_frames(d)
-    res = evaluate(frames, {clip: gt}, {clip: outline}, f, gt.width, gt.height)
+    res = evaluate(frames, {clip: gt}, {clip: outline}, f, gt.width, gt.height, flow=flow)
     res.update(size=[gt.width, gt.height], frames=gt.frames, gt=gt.quality, caveat=CAVEATS.get(clip, ""))
     from mcflow.vision.tracks import polygon_centroid
 
@@ -345,8 +345,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--clips", default="", help="comma-separated clip names (synth_bounce, synth_pendulum, "
                         "synth_crossing, or a folder of ../shared/data); default: all")
     parser.add_argument("--quick", action="store_true", help="90-frame synthetic scenes instead of 120")
-    parser.add_argument("--out", type=Path, default=tb.RESULTS / "track_accuracy.json")
+    parser.add_argument("--flow", action="store_true", help="track with the dense-flow measurement on "
+                        "(the track node's flow=true); default output track_accuracy_flow.json")
+    parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args(argv)
+    out = args.out or tb.RESULTS / ("track_accuracy_flow.json" if args.flow else "track_accuracy.json")
     real = [c for c in tb.REAL_CLIPS if (tb.DATA / c / "centers.csv").exists()]
     names = [c.strip() for c in args.clips.split(",") if c.strip()] or [*SYNTHETIC, *real]
     unknown = [c for c in names if c not in SYNTHETIC and not (tb.DATA / c / "centers.csv").exists()]
@@ -358,7 +361,8 @@ def main(argv: list[str] | None = None) -> int:
     results, summary, t_all = {}, [], time.perf_counter()
     for name in names:
         t0 = time.perf_counter()
-        res = run_synthetic(name, 90 if args.quick else 120) if name in SYNTHETIC else run_real(name)
+        res = (run_synthetic(name, 90 if args.quick else 120, args.flow) if name in SYNTHETIC
+               else run_real(name, args.flow))
         res["wall_s"] = time.perf_counter() - t0
         results[name] = res
         print_clip(name, res)
@@ -373,11 +377,11 @@ def main(argv: list[str] | None = None) -> int:
     missed = sum(r[-1] != "ok" for r in checks)
     print(f"  {len(checks) - missed} of {len(checks)} met")
     print(f"total wall time {wall:.1f} s (1-min load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)")
-    tb.write_json(args.out, {"benchmark": "track_accuracy", "quick": args.quick, "clips": results,
+    tb.write_json(out, {"benchmark": "track_accuracy", "quick": args.quick, "flow": args.flow, "clips": results,
                              "summary": summary, "figures": checks, "wall_s": wall, "mcflow_missing": missing,
                              "machine": {"python": platform.python_version(), "opencv": cv2.__version__,
                                          "cpu": platform.processor() or platform.machine()}})
-    print(f"wrote {args.out}")
+    print(f"wrote {out}")
     return 0
 
 

@@ -396,11 +396,13 @@ class McflowRun:
 
 
 def run_mcflow(frames, outlines: dict[str, np.ndarray], frame: int = 0, *, depth: bool = True,
-               exclude_outlines: bool = True, contours: bool = True, parents: dict | None = None) -> McflowRun:
+               exclude_outlines: bool = True, contours: bool = True, parents: dict | None = None,
+               flow: bool = False) -> McflowRun:
     """camera -> track_clip (shrink-wrap, track, occlusion evidence, depth order), exactly what the
     graph's `camera` and `track` nodes run; never raises: a missing piece or a failure is reported
     in ``error``/``notes``. ``contours``: also keep every frame's image contour (for IoU).
-    ``depth`` is kept for callers; track_clip always orders depth. ``parents``: {part: parent}."""
+    ``depth`` is kept for callers; track_clip always orders depth. ``parents``: {part: parent}.
+    ``flow``: the dense-flow measurement on (track_clip's ``flow``)."""
     res = McflowRun()
     missing = mcflow_missing()
     if missing:
@@ -418,7 +420,7 @@ def run_mcflow(frames, outlines: dict[str, np.ndarray], frame: int = 0, *, depth
         cam = estimate_camera(frames, reference=0, **kw)
         res.homographies = np.asarray(cam.homographies, np.float64)
         t1 = time.perf_counter()
-        result = track_clip(frames, res.homographies, outlines, frame, parents=parents)
+        result = track_clip(frames, res.homographies, outlines, frame, parents=parents, flow=flow)
         res.seconds = {"camera": t1 - t0, "track+depth": time.perf_counter() - t1}
     except Exception as e:  # noqa: BLE001 (a benchmark reports a crash instead of dying with it)
         res.error = f"failed ({type(e).__name__}: {e})"
