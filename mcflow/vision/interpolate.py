@@ -42,19 +42,26 @@ def kept_measured(occluded: np.ndarray, measured: np.ndarray, shortest: int) -> 
     """The ``measured`` frames (an occluded pose measured from what is seen of the feature, see
     :mod:`.flowfit`) whose pose is kept rather than interpolated: those in occluded runs longer than
     ``shortest`` frames. Across a short gap the straight line between its ends is the better guess."""
-    occluded, keep = np.asarray(occluded, bool), np.zeros(len(occluded), bool)
-    t, n = 0, len(occluded)
+    keep, measured = np.zeros(len(occluded), bool), np.asarray(measured, bool)
+    for t, end in runs(occluded):
+        if end - t + 1 > shortest:
+            keep[t:end + 1] = measured[t:end + 1]
+    return keep
+
+
+def runs(mask: np.ndarray):
+    """``(first, last)`` frame of every run of True in ``mask``, in order."""
+    mask = np.asarray(mask, bool)
+    t, n = 0, len(mask)
     while t < n:
-        if not occluded[t]:
+        if not mask[t]:
             t += 1
             continue
         end = t
-        while end + 1 < n and occluded[end + 1]:
+        while end + 1 < n and mask[end + 1]:
             end += 1
-        if end - t + 1 > shortest:
-            keep[t:end + 1] = np.asarray(measured, bool)[t:end + 1]
+        yield t, end
         t = end + 1
-    return keep
 
 
 def occlude_more(track: FeatureTrack, more: np.ndarray, carrier: FeatureTrack | None = None) -> FeatureTrack:
@@ -94,14 +101,7 @@ def unbracketed_lost(occluded: np.ndarray, lost: np.ndarray, frame: int, keep: i
     """
     occ, lost, off = np.array(occluded, bool), np.array(lost, bool), np.asarray(off, bool)
     n = len(occ)
-    t = 0
-    while t < n:
-        if not occ[t]:
-            t += 1
-            continue
-        end = t
-        while end + 1 < n and occ[end + 1]:
-            end += 1
+    for t, end in list(runs(occ)):
         if t > frame and (end + 1 == n or lost[end + 1]):      # after F, open towards the end
             hit = np.flatnonzero(off[t + keep:end + 1])
             if len(hit):
@@ -112,5 +112,4 @@ def unbracketed_lost(occluded: np.ndarray, lost: np.ndarray, frame: int, keep: i
             if len(hit):
                 b = end - keep - hit[0]
                 occ[t:b + 1], lost[t:b + 1] = False, True
-        t = end + 1
     return occ, lost
