@@ -3,9 +3,9 @@
 Eq. (2) and the Harris points of frame F measure a feature well while it looks as it did at F.
 A car that turns towards the camera grows three-fold and shows another side: its frame-F points
 leave it and its appearance no longer matches, so Eq. (2) reads "occluded" where nothing hides
-it. The flow between two consecutive frames does not age. In a frame where no candidate pose
-matches (``L`` below the occlusion threshold), the pixels inside the feature's outline are
-followed one frame by DIS, those that land on the feature's colours
+it. The flow between two consecutive frames does not age. With the tracker's ``flow`` on, in a
+frame where no candidate pose matches well (``L`` below 0.9), the pixels inside the feature's
+outline are followed one frame by DIS, those that land on the feature's colours
 (:meth:`.colormodel.ColorModel.at`) are kept, and RANSAC fits the similarity that moves most of
 them (in compensated coordinates). Composed with the previous pose it is one more candidate pose,
 and the inliers' share of the outline (relative to the share of feature colours inside it at F)
@@ -59,11 +59,12 @@ def flow_points(gray_prev, gray_cur, poly, size: float):
     return src, src + flow[ys, xs].astype(np.float64)
 
 
-def flow_pose(f, gray_prev, gray_cur, rgb, h_prev, h_cur, q_prev):
+def flow_pose(f, gray_prev, gray_cur, rgb, hinv_prev, h_cur, q_prev):
     """``(q, support)`` for feature ``f`` from pose ``q_prev`` in the previous frame: the pose the
     flow moves it to (centred parameters) and its support in [0, 1] (see the module docstring);
-    None when too few flow vectors land on the feature."""
-    hinv_prev = np.linalg.inv(h_prev)
+    None when too few flow vectors land on the feature. ``hinv_prev``: the previous frame's
+    compensated -> image pixels; ``h_cur``: the current frame's image -> compensated pixels."""
+    h_prev = np.linalg.inv(hinv_prev)
     m_prev = centered_matrix(q_prev, f.center)
     poly = apply(hinv_prev, apply(m_prev, f.outline))
     src, dst = flow_points(gray_prev, gray_cur, poly, f.size * float(np.exp(q_prev[0])))

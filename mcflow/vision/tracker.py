@@ -3,12 +3,12 @@
 Per feature and frame: predict the LCAT with a Kalman filter (second-order motion), track the
 feature's interest points from the previous frame with pyramidal Lucas-Kanade, RANSAC an LCAT
 from the correspondences, search the feature's colour posterior over a window the filter's
-uncertainty sets (:mod:`mcflow.vision.colormodel`) and, with ``flow`` on, when none of those matches
-well, the dense flow over its outline (:mod:`mcflow.vision.flowfit`), pick the candidate pose with the lowest
-cost (Eq. (2)'s ``-ln L`` plus the colour fit), refine it on Eq. (2) together with the colour term
-(:mod:`mcflow.vision.lcat_fit`; a refinement that raises the cost is refused), and fuse it into
-the filter with a measurement noise that grows as ``L_t = exp(-lambda E_t)`` falls (or as the
-flow's support does, for a pose the flow supports: then it is *measured*). Frames where
+uncertainty sets (:mod:`mcflow.vision.colormodel`) and, with ``flow`` on, when none of those
+matches well, the dense flow over its outline (:mod:`mcflow.vision.flowfit`), pick the candidate
+pose with the lowest cost (Eq. (2)'s ``-ln L`` plus the colour fit), refine it on Eq. (2) together
+with the colour term (:mod:`mcflow.vision.lcat_fit`; a refinement that raises the cost is refused),
+and fuse it into the filter with a measurement noise that grows as ``L_t = exp(-lambda E_t)``
+falls (or as the flow's support does, for a pose the flow supports: then it is *measured*). Frames where
 ``L_t < threshold`` are occluded; their LCAT is finally interpolated between the nearest unoccluded
 frames on both sides (held at the filter's coasting estimate past the last one), but for the
 measured ones of long occlusions (:func:`.interpolate.kept_measured`).
@@ -183,7 +183,7 @@ def _track_one(f, gray_prev, gray_cur, rgb, h_cur, hinv_prev, hinv_cur, threshol
                 best = len(cands) - 1
     fl = None
     if flow and np.exp(-f.lam * es[best]) < _CONFIDENT:   # not matched well: where did the flow take it?
-        found = flow_pose(f, gray_prev, gray_cur, rgb, np.linalg.inv(hinv_prev), h_cur, f.q_prev)
+        found = flow_pose(f, gray_prev, gray_cur, rgb, hinv_prev, h_cur, f.q_prev)
         if found is not None and abs(found[0][0] - qp[0]) <= 0.5:
             fl = found
             pts = apply(hinv_cur, map_points(fl[0], f.center, f.color.pts))
