@@ -28,12 +28,32 @@ def output_set(graph_file, out: str | None) -> list[str]:
     return [f"{sinks[0]}.path={json.dumps(out)}"]
 
 
+def preview_sets(graph, size: str) -> list[str]:
+    """``--preview``: each ``write_video`` node writes ``NAME.preview.EXT`` beside its ``NAME.EXT`` (a
+    PNG folder ``NAME-preview``: a dot would read as a video suffix), with libx264's veryfast preset, at half size unless ``size`` is
+    ``"full"``. Only the writers' params change: everything upstream stays cached."""
+    from pathlib import Path
+
+    sets = []
+    for name in graph.writers():
+        spec = graph.nodes[name]
+        if spec.op != "write_video":
+            continue
+        p = Path(str(spec.params.get("path", graph.op(name).params["path"].default)))
+        new = p.with_name(f"{p.stem}.preview{p.suffix}") if p.suffix else p.with_name(f"{p.name}-preview")
+        sets += [f"{name}.path={json.dumps(str(new))}", f"{name}.preset=veryfast",
+                 f"{name}.scale={0.5 if size == 'half' else 1.0}"]
+    return sets
+
+
 def run(args) -> int:
     from ..engine.executors import make_executor
     from ..engine.run import Runner
 
     sets = output_set(graph_path(args.graph), getattr(args, "output", None))
     graph = load(args, sets)
+    if getattr(args, "preview", None):
+        graph = load(args, sets + preview_sets(graph, args.preview))
     store = open_store(args)
     also = [place(args.report, "--report")] if args.report else []
     executor = make_executor(args.executor, args.jobs)
