@@ -84,7 +84,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     r.add_argument("--preview", nargs="?", const="half", choices=("half", "full"), default=None,
                    help="a quick look: each video writer uses libx264 veryfast at half size (or full), and "
-                        "writes NAME.preview.mp4 beside its final NAME.mp4 (a PNG folder: NAME-preview), which is left alone")
+                        "writes NAME.preview.mp4 beside its final NAME.mp4 (a PNG folder: NAME-preview), "
+                        "which is left alone")
     graph_cmd("explain", "say which nodes (and frames) would recompute and why, without running")
     g = graph_cmd("graph", "print the DAG; optionally draw it")
     g.add_argument("-o", "--output", metavar="FILE", help="write a picture (.svg or .png)")

@@ -30,8 +30,9 @@ def output_set(graph_file, out: str | None) -> list[str]:
 
 def preview_sets(graph, size: str) -> list[str]:
     """``--preview``: each ``write_video`` node writes ``NAME.preview.EXT`` beside its ``NAME.EXT`` (a
-    PNG folder ``NAME-preview``: a dot would read as a video suffix), with libx264's veryfast preset, at half size unless ``size`` is
-    ``"full"``. Only the writers' params change: everything upstream stays cached."""
+    PNG folder ``NAME-preview``: a dot would read as a video suffix), with libx264's veryfast preset,
+    at half size unless ``size`` is ``"full"``. Only the writers' params change: everything upstream
+    stays cached."""
     from pathlib import Path
 
     sets = []
