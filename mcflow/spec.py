@@ -4,7 +4,8 @@ A graph file::
 
     mcflow: 1                     # checked first
     description: optional text
-    style: streaks                # a preset name, a YAML file, or a mapping with `base:` + sections
+    style: streaks                # a preset name, a YAML file, a mapping with `base:` + sections,
+                                  # or a morph {from: A, to: B, frames: [0, 60]} (mcflow.morph)
     nodes:
       source: {op: synthetic, params: {scene: bounce}}
       render: {op: render, inputs: {frames: source}, params: {opacity: 0.8}}
@@ -23,7 +24,7 @@ from pathlib import Path
 from collections.abc import Mapping
 from typing import Any
 
-from . import budget
+from . import budget, morph
 from . import style as stylelib
 from .engine.graph import Graph, GraphCycle, NodeSpec, resolved_params, toposort
 from .op import Op, check_value, is_finite, type_name, wire_error, with_default_range
@@ -327,6 +328,8 @@ def _style(raw: Any, sets: list, nodes: dict, ops: dict, file: str, lines: dict,
             style = {}
         elif isinstance(raw, str):
             style = load_style(raw, relative_to=base_dir)
+        elif morph.is_morph(raw):
+            style = _morph(raw, schema, base_dir, nodes, ops)
         elif isinstance(raw, dict):
             body = dict(raw)
             base = body.pop("base", None)
@@ -344,5 +347,25 @@ def _style(raw: Any, sets: list, nodes: dict, ops: dict, file: str, lines: dict,
         if e.path in given and e.file is None:
             raise SpecError(f"--set {_show(given[e.path])[1:-1]}: {e}", "--set") from None
         keys = ("style",) + tuple((e.path or "").split(".")) + ((e.item,) if e.item is not None else ())
-        sline = line_of(lines, keys) if e.path else line
+        if getattr(e, "where", None) is not None:
+            keys = ("style",) + e.where
+        sline = line_of(lines, keys) if e.path or getattr(e, "where", None) else line
         raise SpecError(str(e), file, sline or line) from None
+
+
+def _morph(raw: Any, schema: dict, base_dir: Path, nodes: dict, ops: dict) -> dict:
+    """A morph between styles (:mod:`mcflow.morph`), compiled into keyframes."""
+    segs, overrides = morph.segments_of(raw)
+
+    def load_end(ref):
+        if isinstance(ref, str):
+            return stylelib.validate(load_style(ref, relative_to=base_dir), schema, RANGES)
+        body = dict(ref)
+        base = body.pop("base", None)
+        if base is not None and not (isinstance(base, str) and base):
+            raise stylelib.StyleError(f"base: must name a preset or a .yaml file, got {_show(base)}")
+        return stylelib.validate(stylelib.merge(load_style(base, relative_to=base_dir) if base else {}, body),
+                                 schema, RANGES)
+
+    whole = {s for n in nodes.values() if not ops[n.op].per_frame for s in ops[n.op].style}
+    return morph.compile_morph(segs, load_end, schema, overrides, frozenset(whole))
