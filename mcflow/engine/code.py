@@ -50,9 +50,46 @@ def _module_file(name: str) -> Path | None:
     return Path(spec.origin)
 
 
+# Parsed results kept across processes (see :func:`use_memo`): ``key -> [hash, imports]``, where the
+# key covers the file's bytes, its package and the Python version (``ast.dump`` differs between them).
+_MEMO: dict[str, list] = {}
+_MEMO_NEW: dict[str, list] = {}
+_USED: set[str] = set()
+MEMO_LIMIT = 4000
+
+
+def use_memo(entries: dict | None) -> None:
+    """Start from ``entries`` (what :func:`new_memo_entries` gave another process) instead of parsing."""
+    _MEMO.clear()
+    _MEMO_NEW.clear()
+    _USED.clear()
+    if isinstance(entries, dict):
+        _MEMO.update({k: v for k, v in entries.items() if isinstance(v, list) and len(v) == 2})
+
+
+def new_memo_entries() -> dict[str, list]:
+    """Entries parsed in this process since :func:`use_memo`, to keep for the next one."""
+    return dict(_MEMO_NEW)
+
+
+def memo_entries() -> dict[str, list]:
+    """The entries to keep: those this process used first, then the others it was given (other
+    graphs' ops), at most :data:`MEMO_LIMIT` (old versions of edited files fall off the end)."""
+    keys = [k for k in _MEMO if k in _USED] + [k for k in _MEMO if k not in _USED]
+    return {k: _MEMO[k] for k in keys[:MEMO_LIMIT]}
+
+
 def _stripped(path: Path) -> tuple[str, tuple[str, ...]]:
     raw = path.read_bytes()
-    return _parse(path, hash_bytes(raw), raw)
+    digest = hash_bytes(raw)
+    key = hash_struct(["mcflow.CodeMemo/1", digest, _package_of(path), list(sys.version_info[:2])])
+    hit = _MEMO.get(key)
+    _USED.add(key)
+    if hit is not None and isinstance(hit[0], str) and isinstance(hit[1], list):
+        return hit[0], tuple(hit[1])
+    out = _parse(path, digest, raw)
+    _MEMO[key] = _MEMO_NEW[key] = [out[0], list(out[1])]
+    return out
 
 
 @lru_cache(maxsize=None)

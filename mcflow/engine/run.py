@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import keyframes
+from . import code
 from .code import files_hash, module_hash
 from .codec import encode
 from .executors import Executor, SerialExecutor
@@ -93,7 +94,9 @@ class Runner:
         self.ops = graph.ops
         self.data: dict[str, str] = {}
         self.planned: dict[str, Planned] = {}
+        self._bases: dict[str, list] = {}   # op name -> code identity, worked out once per run
         set_active_store(store)
+        code.use_memo(store.get_json("memo", "code"))
 
     # ------------------------------------------------------------------ public
     def run(self, targets: list[str] | None = None, *, also_writes: list[Place] = ()) -> Report:
@@ -122,6 +125,9 @@ class Runner:
                         failed.add(e.digest)
                         warn(f"{e}; recomputing it")
                 self._save_manifest(names)
+                fresh = code.new_memo_entries()
+                if fresh:   # keep the parsed code for the next run (old entries of edited files dropped)
+                    self.store.put_json("memo", "code", code.memo_entries())
         except (NotACache, OutputError) as e:
             raise RunError(str(e)) from None
         return report
@@ -170,7 +176,10 @@ class Runner:
         return self.ops[self.graph.nodes[name].op]
 
     def base(self, op: Op) -> list:
-        return [op.name, op.version, module_hash(op.module), files_hash(op.files() if op.files else [])]
+        if op.name not in self._bases:
+            self._bases[op.name] = [op.name, op.version, module_hash(op.module),
+                                    files_hash(op.files() if op.files else [])]
+        return list(self._bases[op.name])
 
     def _canon(self, op: Op, params: dict, node: str) -> dict:
         out = {}

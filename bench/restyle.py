@@ -1,0 +1,145 @@
+"""Restyling against the video codec: the I/O floor and every kind of rerun, in one run (issue 14).
+
+    python bench/restyle.py                      # 300 frames at 1280x720, 2 features (several minutes)
+    python bench/restyle.py --frames 60 --size 640x360     # a quick look
+
+A synthetic clip (`mcflow synth crossing`, two balls crossing under a panning camera) is written
+as H.264; a graph runs the whole per-frame path on it (camera, tracking, depth, collisions, trails,
+sections, H-filter, plate, occlusion buffer, then per frame render -> cell composite with squash
+and stretch -> write). Measured, each as a fresh `mcflow run` process on one cache:
+
+- the I/O floor: decode the clip and encode as many frames with the writer's own settings
+  (libx264, its default preset and crf), in this process;
+- the first full run, a no-op rerun (and `python -c pass` for the interpreter's start-up);
+- a restyle of one render param; a keyframe edit touching frames 100-130 only (the render node
+  must compute exactly those 31 frames: read from `--report`); a switch of preset; `--preview`.
+
+Prints a table and writes bench/results/restyle.json (with each run's per-node seconds).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+GRAPH = """\
+mcflow: 1
+description: bench/restyle.py - every cue on two crossing balls
+style:
+  base: bounce
+  ghost: {enabled: true, interval: 3, opacity: 0.6}
+  echo: {enabled: true, count: 2, interval: 6, opacity: 0.35, decay: 0.5}
+nodes:
+  source:    {op: read_video, params: {path: clip.mp4}}
+  camera:    {op: camera, inputs: {frames: source}}
+  track:     {op: track, inputs: {frames: source, camera: camera}, params: {outlines: outlines.json}}
+  depth:     {op: depth, inputs: {track: track}}
+  collisions: {op: collisions, inputs: {track: track}}
+  trails:    {op: trails, inputs: {track: track}}
+  sections:  {op: sections, inputs: {trails: trails}}
+  select:    {op: select, inputs: {sections: sections}}
+  background: {op: background, inputs: {frames: source, track: track}}
+  occlusion: {op: occlusion, inputs: {frames: source, track: track, background: background}}
+  render:    {op: render, inputs: {frames: source, select: select, track: track, depth: depth, occlusion: occlusion,
+                                collisions: collisions}}
+  composite: {op: composite, inputs: {frames: source, layer: render, background: background, track: track, depth: depth,
+                                      occlusion: occlusion, collisions: collisions}, params: {mode: cells}}
+  write:     {op: write_video, inputs: {frames: composite}, params: {path: out.mp4}}
+"""
+ANALYSIS = ("source", "camera", "track", "depth", "collisions", "trails", "sections", "select", "background",
+            "occlusion")
+
+
+def io_floor(clip: Path, out: Path) -> float:
+    """Decode ``clip`` and encode its frames with write_video's default settings, as one loop."""
+    import av
+
+    from mcflow.nodes import all_ops
+
+    d = {k: p.default for k, p in all_ops()["write_video"].params.items()}
+    t0 = time.perf_counter()
+    with av.open(str(clip)) as src, av.open(str(out), "w") as dst:
+        s = src.streams.video[0]
+        o = dst.add_stream("libx264", rate=s.average_rate)
+        o.width, o.height, o.pix_fmt = s.width, s.height, "yuv420p"
+        o.options = {"crf": str(d["crf"]), "preset": d["preset"]}
+        for frame in src.decode(s):
+            img = frame.to_ndarray(format="rgb24")
+            for p in o.encode(av.VideoFrame.from_ndarray(img, format="rgb24")):
+                dst.mux(p)
+        for p in o.encode():
+            dst.mux(p)
+    return time.perf_counter() - t0
+
+
+def timed(cmd: list[str]) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True)
+    return time.perf_counter() - t0
+
+
+def run(cwd: Path, *args: str) -> tuple[float, dict]:
+    rep = cwd / "r.json"
+    rep.unlink(missing_ok=True)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "mcflow", "run", "g.yaml", "-q", "--report", "r.json", *args],
+                   cwd=cwd, check=True)
+    return time.perf_counter() - t0, json.loads(rep.read_text())["nodes"]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--frames", type=int, default=300)
+    ap.add_argument("--size", default="1280x720")
+    args = ap.parse_args()
+    rows: list[dict] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Path(tmp)
+        subprocess.run([sys.executable, "-m", "mcflow", "synth", "crossing", "--frames", str(args.frames),
+                        "--size", args.size, "--camera", "pan", "-o", "clip.mp4", "--outlines", "outlines.json"],
+                       cwd=d, check=True, capture_output=True)
+        (d / "g.yaml").write_text(GRAPH)
+        floor = io_floor(d / "clip.mp4", d / "floor.mp4")
+        bare = statistics.median(timed([sys.executable, "-c", "pass"]) for _ in range(5))
+
+        def row(name, secs, nodes, target=None):
+            recomputed = [n for n in ANALYSIS if nodes[n]["status"] != "cached"]
+            rows.append({"run": name, "seconds": secs, "x_floor": secs / floor,
+                         "analysis_recomputed": recomputed,
+                         "render_frames": nodes["render"]["frames_computed"],
+                         "nodes_s": {n: v["seconds"] for n, v in nodes.items()}, "target": target})
+
+        row("first full run", *run(d))
+        noops = [run(d) for _ in range(3)]
+        secs = statistics.median(s for s, _ in noops)
+        row("no-op rerun", secs, noops[0][1], f"<= {bare + 0.5:.2f} s (start-up {bare:.2f} + 0.5)")
+        row("restyle: streak.width=9", *run(d, "--set", "style.streak.width=9"), "<= 1.3x floor")
+        w = 9.0
+        kf = (f"style.streak.width=[{{frame: 0, value: {w}}}, {{frame: 99, value: {w}}}, "
+              f"{{frame: 100, value: 14, ease: hold}}, {{frame: 130, value: 14}}, {{frame: 131, value: {w}, ease: hold}}]")
+        row("keyframe edit, frames 100-130", *run(d, "--set", kf), "render computes 31 frames")
+        row("preset switch: style=ghosts", *run(d, "--set", "style=ghosts"), "<= 1.3x floor")
+        row("--preview (half size, veryfast)", *run(d, "--set", "style=ghosts", "--preview"))
+    print(f"clip: {args.frames} frames at {args.size}, 2 features; I/O floor (decode + encode, libx264 "
+          f"defaults of write_video) {floor:.2f} s; interpreter start-up {bare:.3f} s")
+    print(f"{'run':34} {'seconds':>8} {'x floor':>8} {'render fr':>9} {'analysis redone':>16}  per node (s)")
+    for r in rows:
+        per = " ".join(f"{n}={s:.1f}" for n, s in r["nodes_s"].items() if s >= 0.05)
+        print(f"{r['run']:34} {r['seconds']:8.2f} {r['x_floor']:8.2f} {r['render_frames']:9d} "
+              f"{len(r['analysis_recomputed']):16d}  {per}")
+    out = REPO / "bench" / "results"
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "restyle.json").write_text(json.dumps(
+        {"frames": args.frames, "size": args.size, "io_floor_s": floor, "interpreter_s": bare, "runs": rows},
+        indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
