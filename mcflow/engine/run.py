@@ -14,15 +14,12 @@ recognised with one lookup.
 
 from __future__ import annotations
 
-import contextlib
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .. import keyframes
-from . import code
-from .code import files_hash, module_hash
+from . import code, stream
 from .codec import encode
 from .executors import Executor, SerialExecutor
 from .frames import StoredFrames, set_active_store
@@ -36,12 +33,10 @@ from ..reads import collect_reads
 from .outputs import OutputError, Place, check_outputs
 from .store import CorruptEntry, NotACache, Record, Store
 from .worker import Checkpoints, FrameTask, compute_frames, load_value
+from .plan import Planned, Planner, RunError, user_errors  # noqa: F401 - RunError and Planned are part of this module's API
 
 CHUNK = 8
-
-
-class RunError(Exception):
-    """A user error found while running (a missing input file, a failing op)."""
+CODE_MEMO = hash_struct(["mcflow.CodeMemo/1"])   # the parsed op code, kept beside the run manifests
 
 
 @dataclass
@@ -70,33 +65,18 @@ class Report:
         return [k for k, v in self.nodes.items() if v.status != "cached"]
 
 
-@dataclass
-class Planned:
-    """What planning found for one node (shared by run and explain)."""
-
-    key: str
-    params: dict[str, Any]
-    style: dict[str, Any]
-    frame_keys: list[str] | None = None
-    frame_params: list[tuple[dict, dict]] | None = None
-    record: Record | None = None
-
-
-class Runner:
+class Runner(Planner):
     """Runs (part of) a graph against a store."""
 
     def __init__(self, graph: Graph, store: Store, executor: Executor | None = None,
                  progress: bool = False):
-        self.graph = graph
-        self.store = store
+        super().__init__(graph, store)
         self.executor = executor or SerialExecutor()
         self.progress = ProgressFactory(enabled=progress)
-        self.ops = graph.ops
         self.data: dict[str, str] = {}
         self.planned: dict[str, Planned] = {}
-        self._bases: dict[str, list] = {}   # op name -> code identity, worked out once per run
         set_active_store(store)
-        code.use_memo(store.get_json("memo", "code"))
+        code.use_memo(store.get_json("runs", CODE_MEMO))
 
     # ------------------------------------------------------------------ public
     def run(self, targets: list[str] | None = None, *, also_writes: list[Place] = ()) -> Report:
@@ -127,7 +107,7 @@ class Runner:
                 self._save_manifest(names)
                 fresh = code.new_memo_entries()
                 if fresh:   # keep the parsed code for the next run (old entries of edited files dropped)
-                    self.store.put_json("memo", "code", code.memo_entries())
+                    self.store.put_json("runs", CODE_MEMO, code.memo_entries())
         except (NotACache, OutputError) as e:
             raise RunError(str(e)) from None
         return report
@@ -172,77 +152,12 @@ class Runner:
                 todo.extend(self.graph.nodes[n].inputs.values())
         return [n for n in self.graph.order if n in need]
 
-    def op_of(self, name: str) -> Op:
-        return self.ops[self.graph.nodes[name].op]
-
-    def base(self, op: Op) -> list:
-        if op.name not in self._bases:
-            self._bases[op.name] = [op.name, op.version, module_hash(op.module),
-                                    files_hash(op.files() if op.files else [])]
-        return list(self._bases[op.name])
-
-    def _canon(self, op: Op, params: dict, node: str) -> dict:
-        out = {}
-        for k, v in params.items():
-            kind = path_kind(op.params[k].annotation)
-            if kind == "file" and isinstance(v, str):
-                p = Path(v).absolute()
-                where = f"{self.graph.path.name}:{self.graph.nodes[node].line}: node '{node}': param '{k}'"
-                try:
-                    found = p.exists()
-                except OSError as e:   # a name too long for the filesystem, say
-                    raise RunError(f"{where}: cannot use {v!r}: {e.strerror or e}") from None
-                if not found:
-                    raise RunError(f"{where}: file not found: {v} (relative paths start at {Path.cwd()})")
-                try:
-                    out[k] = {"path": str(p), "content": self.store.file_hash(p)}
-                except ValueError as e:   # a FIFO, socket or device: the message names it
-                    raise RunError(f"{where}: {e}") from None
-                except OSError as e:
-                    raise RunError(f"{where}: cannot read {v}: {e.strerror or e}") from None
-            elif kind == "out" and isinstance(v, str):
-                out[k] = str(Path(v).absolute())
-            else:
-                out[k] = v
-        return out
-
-    def plan(self, name: str, data: dict[str, str], values=None) -> Planned:
-        """Keys of ``name`` given the data hashes of its inputs (``values`` loads frame inputs)."""
-        spec = self.graph.nodes[name]
-        op = self.op_of(name)
-        params = resolved_params(op, spec)
-        canon = self._canon(op, params, name)
-        for k, v in params.items():
-            if path_kind(op.params[k].annotation) and isinstance(v, str):
-                params[k] = str(Path(v).absolute())
-        style = {s: self.graph.style.get(s, {}) for s in op.style}
-        inputs = [[i.name, data.get(spec.inputs.get(i.name, ""), None)] for i in op.inputs]
-        if not op.per_frame:
-            for s, sec in style.items():
-                for p, v in sec.items():
-                    if keyframes.is_time_varying(v):
-                        raise RunError(f"style.{s}.{p} cannot change over time: op '{op.name}' "
-                                       f"(node '{name}') computes the whole clip at once")
-            key = hash_struct(["mcflow.Node/1", *self.base(op), canon, style, inputs])
-            return Planned(key, params, style, record=self.store.get_record(key))
-        load = values or (lambda n: load_value(self.store, data[n]))
-        frame_vals = {i.name: load(spec.inputs[i.name]) for i in op.inputs if i.kind == "frame"}
-        first = next(iter(frame_vals.values()))
-        whole = [x for x, i in zip(inputs, op.inputs) if i.kind != "frame"]
-        base = self.base(op)
-        keys, fparams = [], []
-        for t in range(len(first)):
-            pt = {k: keyframes.value_at(v, t) for k, v in canon.items()}
-            st = keyframes.resolve(style, t)
-            fh = [[k, v.frame_hash(t)] for k, v in frame_vals.items()]
-            keys.append(hash_struct(["mcflow.Frame/1", *base, t, pt, st, fh, whole]))
-            fparams.append(({k: keyframes.value_at(v, t) for k, v in params.items()}, st))
-        key = hash_struct(["mcflow.Frames/1", keys])
-        return Planned(key, params, style, keys, fparams, self.store.get_record(key))
-
     # ------------------------------------------------------------------ running
     def _run_once(self, names: list[str], report: Report) -> None:
+        streamed: set[str] = set()
         for name in names:
+            if name in streamed:
+                continue
             t0 = time.perf_counter()
             op = self.op_of(name)
             planned = self.planned[name] = self.plan(name, self.data)
@@ -259,12 +174,29 @@ class Runner:
                 if op.per_frame and rep.status == "cached":
                     rep.frames_cached = len(planned.frame_keys)
                 report.events.append(("cached", name))
+            elif op.per_frame and (found := self._stream(name, names, planned, report)):
+                streamed.update(found)   # each streamed node's report holds its own share of the time
+                rep.data = self.data[name]
+                continue
             elif op.per_frame:
                 self._run_frames(name, op, planned, rep, report)
             else:
                 self._run_whole(name, op, planned, rep, report)
             rep.data = self.data[name]
             rep.seconds += time.perf_counter() - t0
+
+    def _stream(self, name: str, names: list[str], planned: Planned, report: Report) -> list[str]:
+        """Run ``name`` with the per-frame nodes and the sink it feeds as one pipeline
+        (:mod:`mcflow.engine.stream`); the nodes it ran besides ``name``, none where it does not apply."""
+        found = stream.chain_of(self, name, names)
+        if found is None or all(self.store.get_record(k) is not None for k in planned.frame_keys):
+            return []
+        chain, sink = found
+        reps = {n: report.nodes.setdefault(n, NodeReport()) for n in chain + [sink]}
+        stream.run_chain(self, chain, sink, reps, report)
+        for n in chain[1:] + [sink]:
+            reps[n].key, reps[n].data = self.planned[n].key, self.data[n]
+        return chain[1:] + [sink]
 
     def _check_value(self, rec: Record) -> None:
         if rec.kind == "value":  # small analysis values: checksum verified on every hit, not only on read
@@ -296,15 +228,26 @@ class Runner:
                 for i in op.inputs]
 
     def _run_whole(self, name: str, op: Op, planned: Planned, rep: NodeReport, report: Report) -> None:
-        args = self._inputs(name, op)
-        kwargs = dict(planned.params)
         checkpoints = Checkpoints(self.store, planned.key)
-        injected = {"style": planned.style, "progress": self.progress.bind(name), "checkpoint": checkpoints,
+        out, said, read = self.call_whole(name, self._inputs(name, op), planned.params, planned.style, checkpoints)
+        self.keep_whole(name, planned, out, said, read, rep, report)
+        checkpoints.clear()
+
+    def call_whole(self, name: str, args: list, params: dict, style: dict, checkpoints=None):
+        """Run whole-clip node ``name`` on ``args``: (its output, the warnings it said, the files it read)."""
+        op = self.op_of(name)
+        kwargs = dict(params)
+        injected = {"style": style, "progress": self.progress.bind(name), "checkpoint": checkpoints,
                     "code": hash_struct(["mcflow.OpCode/1", *self.base(op)[2:]])}
         for pname, what in op.inject.items():
             kwargs[pname] = injected[what]
-        with _user_errors(name, op), collect() as said, collect_reads() as read:
+        with user_errors(name, op), collect() as said, collect_reads() as read:
             out = op.fn(*args, **kwargs)
+        return out, said, read
+
+    def keep_whole(self, name: str, planned: Planned, out, said, read, rep: NodeReport, report: Report) -> None:
+        """Store what :meth:`call_whole` gave under the node's key (a sink: with its output files)."""
+        op = self.op_of(name)
         blob = encode(out)
         refs = tuple(tuple(r) for r in out.__mcflow_refs__()) if hasattr(out, "__mcflow_refs__") else ()
         extra: dict = {}
@@ -323,7 +266,6 @@ class Runner:
             extra["outputs"] = outs
         data = self.store.put_blob(blob)
         self.store.put_record(Record(planned.key, data, "value", refs, extra or None))
-        checkpoints.clear()
         self.data[name] = data
         rep.status = "computed"
         report.events.append(("computed", name))
@@ -351,7 +293,7 @@ class Runner:
             executor = SerialExecutor()  # one GL context per process: threads cannot share it
         bar = self.progress.bar(name, len(missing))
         try:
-            with _user_errors(name, op):
+            with user_errors(name, op):
                 for results in executor.map(compute_frames, tasks):
                     for t, digest, size in results:
                         self.store.put_record(Record(planned.frame_keys[t], digest, "frame"))
@@ -360,16 +302,26 @@ class Runner:
                     bar.update(len(results))
         finally:
             bar.close()
+        self.keep_frames(name, planned.key, digests, sizes, len(missing), rep, report)
+
+    def frames_info(self, name: str) -> dict:
+        """The info of per-frame node ``name``'s output: its first frame input's, and its length."""
+        op, spec = self.op_of(name), self.graph.nodes[name]
         first_input = next(i for i in op.inputs if i.kind == "frame")
         src = load_value(self.store, self.data[spec.inputs[first_input.name]])
         info = dict(getattr(src, "info", {}) or {})
-        info["frames"] = n
-        out = StoredFrames(info=info, digests=tuple(digests), sizes=tuple(sizes))
+        info["frames"] = len(src)
+        return info
+
+    def keep_frames(self, name: str, key: str, digests: list, sizes: list, computed: int, rep: NodeReport,
+                    report: Report) -> None:
+        """Store per-frame node ``name``'s frame sequence under ``key`` (its frames are stored already)."""
+        out = StoredFrames(info=self.frames_info(name), digests=tuple(digests), sizes=tuple(sizes))
         data = self.store.put_blob(encode(out))
-        self.store.put_record(Record(planned.key, data, "frames", tuple(out.__mcflow_refs__())))
+        self.store.put_record(Record(key, data, "frames", tuple(out.__mcflow_refs__())))
         self.data[name] = data
-        rep.frames_computed += len(missing)
-        rep.frames_cached = n - rep.frames_computed
+        rep.frames_computed += computed
+        rep.frames_cached = len(digests) - rep.frames_computed
         rep.status = "computed" if rep.frames_cached == 0 else "partial"
         report.events.append(("computed", name))
 
@@ -389,16 +341,3 @@ class Runner:
                            "inputs": {k: self.data[v] for k, v in spec.inputs.items()},
                            "frames": len(planned.frame_keys) if planned.frame_keys else None}
         self.store.put_json("runs", self.manifest_name(), {"graph": str(self.graph.path), "nodes": nodes})
-
-
-
-@contextlib.contextmanager
-def _user_errors(name: str, op: Op):
-    """An op's ValueError/OSError becomes a :class:`RunError` naming the node: ops raise those
-    for bad input, by convention.  Cache damage passes through, to be recomputed."""
-    try:
-        yield
-    except CorruptEntry:
-        raise
-    except (ValueError, OSError) as e:
-        raise RunError(f"node '{name}' ({op.name}): {e}") from e

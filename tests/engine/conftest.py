@@ -73,6 +73,33 @@ def t_parts(*, parts: int = 4, checkpoint: Checkpoint) -> dict:
         done.append(got["square"])
     return {"squares": done}
 ''',
+    "t_boom": '''
+@node("t_boom", per_frame=True)
+def t_boom(t, frames: Frame, *, at: int = -1) -> object:
+    LOG.append(("t_boom", t))
+    if t == at:
+        raise ValueError(f"frame {t} is bad")
+    return frames
+''',
+    "t_sink": '''
+from mcflow.op import Frames, OutPath
+
+
+@node("t_sink")
+def t_sink(frames: Frames, *, path: OutPath = "sums.json", reads: int = -1, fail_after: int = -1) -> dict:
+    import json
+    from pathlib import Path
+
+    LOG.append("t_sink")
+    sums = []
+    for t in range(len(frames) if reads < 0 else reads):
+        if t == fail_after:
+            raise OSError("the disk is full")
+        sums.append(int(frames.get(t).astype("int64").sum()))
+        LOG.append(("t_sink", t))
+    Path(path).write_text(json.dumps(sums))
+    return {"frames": len(sums)}
+''',
 }
 
 

@@ -67,5 +67,7 @@ def test_a_run_keeps_the_memo_in_the_store(tmp_path):
                     "height: 48}}\n", ops=all_ops(), path=tmp_path / "g.yaml")
     store = Store(tmp_path / "cache")
     Runner(g, store).run()
-    memo = store.get_json("memo", "code")
+    from mcflow.engine.run import CODE_MEMO
+
+    memo = store.get_json("runs", CODE_MEMO)
     assert memo and all(isinstance(v, list) and len(v) == 2 for v in memo.values())
