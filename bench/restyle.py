@@ -9,7 +9,7 @@ sections, H-filter, plate, occlusion buffer, then per frame render -> cell compo
 and stretch -> write). Measured, each as a fresh `mcflow run` process on one cache:
 
 - the I/O floor: decode the clip and encode as many frames with the writer's own settings
-  (libx264, its default preset and crf), in this process;
+  (mcflow's reader and writer: libx264 at write_video's default preset and crf), in this process;
 - the first full run, a no-op rerun (and `python -c pass` for the interpreter's start-up);
 - a restyle of one render param; a keyframe edit touching frames 100-130 only (the render node
   must compute exactly those 31 frames: read from `--report`); a switch of preset; `--preview`.
@@ -58,24 +58,18 @@ ANALYSIS = ("source", "camera", "track", "depth", "collisions", "trails", "secti
 
 
 def io_floor(clip: Path, out: Path) -> float:
-    """Decode ``clip`` and encode its frames with write_video's default settings, as one loop."""
-    import av
-
+    """Decode ``clip`` with mcflow's reader and encode its frames with write_video's own writer and
+    default settings (libx264, its crf and preset, BT.709 conversion), as one loop."""
+    from mcflow.io import VideoWriter, open_frames
     from mcflow.nodes import all_ops
 
     d = {k: p.default for k, p in all_ops()["write_video"].params.items()}
     t0 = time.perf_counter()
-    with av.open(str(clip)) as src, av.open(str(out), "w") as dst:
-        s = src.streams.video[0]
-        o = dst.add_stream("libx264", rate=s.average_rate)
-        o.width, o.height, o.pix_fmt = s.width, s.height, "yuv420p"
-        o.options = {"crf": str(d["crf"]), "preset": d["preset"]}
-        for frame in src.decode(s):
-            img = frame.to_ndarray(format="rgb24")
-            for p in o.encode(av.VideoFrame.from_ndarray(img, format="rgb24")):
-                dst.mux(p)
-        for p in o.encode():
-            dst.mux(p)
+    with open_frames(clip) as src:
+        i = src.info
+        with VideoWriter(out, i.width, i.height, i.fps, crf=d["crf"], preset=d["preset"]) as w:
+            for img in src:
+                w.write(img)
     return time.perf_counter() - t0
 
 

@@ -116,6 +116,7 @@ class VideoReader:
     def __init__(self, path: str | os.PathLike, *, quiet: bool = False):
         self.path = Path(path)
         self.warnings: list[str] = []
+        self._last_rgb: tuple[int, np.ndarray] | None = None   # the frame last converted
         if not self.path.exists():
             raise FileNotFoundError(f"{self.path}: no such video file")
         if not self.path.is_file():
@@ -353,7 +354,12 @@ class VideoReader:
         t = int(t)
         if not 0 <= t < len(self._pts):
             raise IndexError(f"{self.path}: frame {t} out of range 0..{len(self._pts) - 1}")
-        return self._rgb(self._frame(t), t)
+        # The per-frame nodes of one frame (render, composite) each read frame t: converted once,
+        # handed out as copies (a caller may draw on its frame).
+        last = self._last_rgb
+        if last is None or last[0] != t:
+            last = self._last_rgb = (t, self._rgb(self._frame(t), t))
+        return last[1].copy()
 
     def __iter__(self):
         for t in range(len(self)):
