@@ -11,7 +11,7 @@ and stretch -> write). Measured, each as a fresh `mcflow run` process on one cac
 - the I/O floor: decode the clip and encode as many frames with the writer's own settings
   (mcflow's reader and writer: libx264 at write_video's default preset and crf), in this process;
 - the first full run, a no-op rerun (and `python -c pass` for the interpreter's start-up);
-- a restyle of one render param; a keyframe edit touching frames 100-130 only (the render node
+- a restyle of one render param (twice; once more with ``-j 1``, no helper process); a keyframe edit touching frames 100-130 only (the render node
   must compute exactly those 31 frames: read from `--report`); a switch of preset; `--preview`.
 
 Prints a table and writes bench/results/restyle.json (with each run's per-node seconds).
@@ -100,38 +100,51 @@ def main() -> None:
                         "--size", args.size, "--camera", "pan", "-o", "clip.mp4", "--outlines", "outlines.json"],
                        cwd=d, check=True, capture_output=True)
         (d / "g.yaml").write_text(GRAPH)
-        floor = io_floor(d / "clip.mp4", d / "floor.mp4")
+        floors = [io_floor(d / "clip.mp4", d / f"floor{i}.mp4") for i in range(3)]
+        floor = statistics.median(floors)
         bare = statistics.median(timed([sys.executable, "-c", "pass"]) for _ in range(5))
 
-        def row(name, secs, nodes, target=None):
+        def row(name, secs, nodes, target=None, ok=None):
             recomputed = [n for n in ANALYSIS if nodes[n]["status"] != "cached"]
-            rows.append({"run": name, "seconds": secs, "x_floor": secs / floor,
-                         "analysis_recomputed": recomputed,
-                         "render_frames": nodes["render"]["frames_computed"],
-                         "nodes_s": {n: v["seconds"] for n, v in nodes.items()}, "target": target})
+            r = {"run": name, "seconds": secs, "x_floor": secs / floor, "analysis_recomputed": recomputed,
+                 "render_frames": nodes["render"]["frames_computed"],
+                 "nodes_s": {n: v["seconds"] for n, v in nodes.items()}, "target": target}
+            r["met"] = None if ok is None else bool(ok(r))
+            rows.append(r)
+
+        def fast(r):
+            return r["x_floor"] <= 1.3 and not r["analysis_recomputed"]
 
         row("first full run", *run(d))
         noops = [run(d) for _ in range(3)]
         secs = statistics.median(s for s, _ in noops)
-        row("no-op rerun", secs, noops[0][1], f"<= {bare + 0.5:.2f} s (start-up {bare:.2f} + 0.5)")
-        row("restyle: streak.width=9", *run(d, "--set", "style.streak.width=9"), "<= 1.3x floor")
-        w = 9.0
+        row("no-op rerun", secs, noops[0][1], f"<= {bare + 0.5:.2f} s (start-up + 0.5)",
+            lambda r: r["seconds"] <= bare + 0.5)
+        for w in (9, 10):
+            row(f"restyle: streak.width={w}", *run(d, "--set", f"style.streak.width={w}"), "<= 1.3x floor", fast)
+        row("restyle, -j 1: streak.width=11", *run(d, "-j", "1", "--set", "style.streak.width=11"))
+        w = 11.0
         kf = (f"style.streak.width=[{{frame: 0, value: {w}}}, {{frame: 99, value: {w}}}, "
               f"{{frame: 100, value: 14, ease: hold}}, {{frame: 130, value: 14}}, {{frame: 131, value: {w}, ease: hold}}]")
-        row("keyframe edit, frames 100-130", *run(d, "--set", kf), "render computes 31 frames")
-        row("preset switch: style=ghosts", *run(d, "--set", "style=ghosts"), "<= 1.3x floor")
+        row("keyframe edit, frames 100-130", *run(d, "--set", kf), "render computes 31 frames",
+            lambda r: r["render_frames"] == 31 and not r["analysis_recomputed"])
+        row("preset switch: style=ghosts", *run(d, "--set", "style=ghosts"), "<= 1.3x floor", fast)
         row("--preview (half size, veryfast)", *run(d, "--set", "style=ghosts", "--preview"))
-    print(f"clip: {args.frames} frames at {args.size}, 2 features; I/O floor (decode + encode, libx264 "
-          f"defaults of write_video) {floor:.2f} s; interpreter start-up {bare:.3f} s")
-    print(f"{'run':34} {'seconds':>8} {'x floor':>8} {'render fr':>9} {'analysis redone':>16}  per node (s)")
+    print(f"clip: {args.frames} frames at {args.size}, 2 features; I/O floor (decode + encode with mcflow's reader "
+          f"and writer, write_video's defaults) {floor:.2f} s (median of {', '.join(f'{f:.2f}' for f in floors)}); "
+          f"interpreter start-up {bare:.3f} s")
+    print(f"{'run':34} {'seconds':>8} {'x floor':>8} {'render fr':>9} {'analysis redone':>15}  "
+          f"{'target':30} per node (s)")
     for r in rows:
         per = " ".join(f"{n}={s:.1f}" for n, s in r["nodes_s"].items() if s >= 0.05)
+        verdict = "" if r["met"] is None else f"{r['target']}: {'met' if r['met'] else 'NOT met'}"
         print(f"{r['run']:34} {r['seconds']:8.2f} {r['x_floor']:8.2f} {r['render_frames']:9d} "
-              f"{len(r['analysis_recomputed']):16d}  {per}")
+              f"{len(r['analysis_recomputed']):15d}  {verdict:30} {per}")
     out = REPO / "bench" / "results"
     out.mkdir(parents=True, exist_ok=True)
     (out / "restyle.json").write_text(json.dumps(
-        {"frames": args.frames, "size": args.size, "io_floor_s": floor, "interpreter_s": bare, "runs": rows},
+        {"frames": args.frames, "size": args.size, "io_floor_s": floor, "io_floors_s": floors, "interpreter_s": bare,
+         "runs": rows},
         indent=2) + "\n")
 
 

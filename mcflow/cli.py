@@ -80,7 +80,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--executor", choices=("serial", "thread", "process"), default="serial",
                    help="how per-frame work runs (default serial)")
     r.add_argument("-j", "--jobs", type=_positive(int, "a whole number", 256), default=os.cpu_count() or 1,
-                   help="workers for thread/process (1..256)")
+                   help="workers for thread/process (1..256); with serial or thread, above 1 lets a streamed "
+                        "render run ahead in one helper process")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     r.add_argument("--preview", nargs="?", const="half", choices=("half", "full"), default=None,
                    help="a quick look: each video writer uses libx264 veryfast at half size (or full), and "

@@ -59,7 +59,9 @@ def run(args) -> int:
     also = [place(args.report, "--report")] if args.report else []
     executor = make_executor(args.executor, args.jobs)
     try:
-        report = Runner(graph, store, executor, progress=not args.quiet and sys.stderr.isatty()).run(also_writes=also)
+        helpers = 1 if executor.shares_process and args.jobs > 1 else 0   # a second core for streamed renders
+        report = Runner(graph, store, executor, progress=not args.quiet and sys.stderr.isatty(),
+                        helpers=helpers).run(also_writes=also)
     except BaseException:
         executor.close(cancel=True)   # Ctrl-C, SIGTERM, an error: stop the workers now
         raise

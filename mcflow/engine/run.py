@@ -69,9 +69,10 @@ class Runner(Planner):
     """Runs (part of) a graph against a store."""
 
     def __init__(self, graph: Graph, store: Store, executor: Executor | None = None,
-                 progress: bool = False):
+                 progress: bool = False, helpers: int = 0):
         super().__init__(graph, store)
         self.executor = executor or SerialExecutor()
+        self.helpers = helpers   # processes a stream may start to run its first node ahead (stream.py)
         self.progress = ProgressFactory(enabled=progress)
         self.data: dict[str, str] = {}
         self.planned: dict[str, Planned] = {}
@@ -281,13 +282,7 @@ class Runner(Planner):
                 digests[t], sizes[t] = rec.data, self.store.blob_size(rec.data)
             else:
                 missing.append(t)
-        spec = self.graph.nodes[name]
-        ins = tuple((i.kind, self.data[spec.inputs[i.name]]) if i.name in spec.inputs else ("none", "")
-                    for i in op.inputs)
-        style_param = next((p for p, w in op.inject.items() if w == "style"), None)
-        tasks = [FrameTask(str(self.store.root), op.name, op.module, ins,
-                           tuple((t, *planned.frame_params[t]) for t in missing[i:i + CHUNK]), style_param)
-                 for i in range(0, len(missing), CHUNK)]
+        tasks = self.frame_tasks(name, planned, missing)
         executor = self.executor
         if op.gl and executor.shares_process and executor.jobs > 1:
             executor = SerialExecutor()  # one GL context per process: threads cannot share it
@@ -303,6 +298,16 @@ class Runner(Planner):
         finally:
             bar.close()
         self.keep_frames(name, planned.key, digests, sizes, len(missing), rep, report)
+
+    def frame_tasks(self, name: str, planned: Planned, missing: list[int]) -> list[FrameTask]:
+        """The frames ``missing`` of per-frame node ``name`` as tasks of :data:`CHUNK` frames."""
+        op, spec = self.op_of(name), self.graph.nodes[name]
+        ins = tuple((i.kind, self.data[spec.inputs[i.name]]) if i.name in spec.inputs else ("none", "")
+                    for i in op.inputs)
+        style_param = next((p for p, w in op.inject.items() if w == "style"), None)
+        return [FrameTask(str(self.store.root), op.name, op.module, ins,
+                          tuple((t, *planned.frame_params[t]) for t in missing[i:i + CHUNK]), style_param)
+                for i in range(0, len(missing), CHUNK)]
 
     def frames_info(self, name: str) -> dict:
         """The info of per-frame node ``name``'s output: its first frame input's, and its length."""

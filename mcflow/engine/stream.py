@@ -38,6 +38,7 @@ from .plan import user_errors
 from .store import Record
 
 AHEAD = 6   # frames the chain may run ahead of the sink (each held as an array)
+AHEAD_MIN = 48   # missing frames of a GL first node worth a helper process
 
 
 class StreamStopped(Exception):
@@ -191,6 +192,7 @@ def run_chain(runner, chain: list[str], sink: str, reports: dict, report) -> Non
     pool = ThreadPoolExecutor(1, thread_name_prefix="mcflow-store")
     pending: deque = deque()
     bars = {name: runner.progress.bar(name, n) for name in chain}
+    ahead = _Ahead(runner, chain[0], first)
     thread.start()
     try:
         for t in range(n):
@@ -198,6 +200,13 @@ def run_chain(runner, chain: list[str], sink: str, reports: dict, report) -> Non
             for i, name in enumerate(chain):
                 key, (params, style) = (first.frame_keys[t], first.frame_params[t]) if i == 0 else keyers[name](
                     t, _frame_hashes(runner, name, chain, digests, outside, t))
+                if i == 0 and ahead.has(t):
+                    t0 = time.perf_counter()
+                    digests[name][t], sizes[name][t] = ahead.take(t)
+                    seconds[name] += time.perf_counter() - t0
+                    computed[name] += 1
+                    report.events.append(("frame", name, t))
+                    continue
                 rec = store.get_record(key)
                 last = i == len(chain) - 1
                 if rec is not None:
@@ -225,6 +234,7 @@ def run_chain(runner, chain: list[str], sink: str, reports: dict, report) -> Non
         for u, fut in pending:
             digests[chain[-1]][u], sizes[chain[-1]][u] = fut.result()
     except BaseException as e:
+        ahead.close(cancel=True)
         feed.stop(e)
         thread.join()
         pool.shutdown(wait=True, cancel_futures=True)
@@ -234,6 +244,7 @@ def run_chain(runner, chain: list[str], sink: str, reports: dict, report) -> Non
     finally:
         for bar in bars.values():
             bar.close()
+    ahead.close()
     pool.shutdown(wait=True)
     thread.join()
     if thread.error is not None:
@@ -248,6 +259,52 @@ def run_chain(runner, chain: list[str], sink: str, reports: dict, report) -> Non
     runner.planned[sink] = planned = runner.plan(sink, runner.data)
     runner.keep_whole(sink, planned, *thread.result, reports[sink], report)
     reports[sink].seconds += thread.seconds
+
+
+class _Ahead:
+    """The first node's missing frames computed in a helper process, ahead of the chain.
+
+    Where the runner may use a helper (``runner.helpers``), the first node uses the GL and at least
+    :data:`AHEAD_MIN` of its frames are missing (below that, starting a process costs more than it
+    saves), its frames are computed in chunks by one worker process (its own GL context) while this
+    thread composites and feeds the sink: the two cores work at once. The frames come back as
+    digests of stored blobs (a cue layer is a few KB), in order.
+    """
+
+    def __init__(self, runner, name: str, planned):
+        self.runner, self.name, self.planned = runner, name, planned
+        self.done: dict[int, tuple[str, int]] = {}
+        self.missing: set[int] = set()
+        self.pool = self.results = None
+        op = runner.op_of(name)
+        if runner.helpers < 1 or not op.gl:
+            return
+        missing = [t for t, k in enumerate(planned.frame_keys) if runner.store.get_record(k) is None]
+        if len(missing) < AHEAD_MIN:
+            return
+        from .executors import ProcessExecutor
+        from .worker import compute_frames
+
+        self.missing = set(missing)
+        self.pool = ProcessExecutor(1)
+        self.results = self.pool.map(compute_frames, runner.frame_tasks(name, planned, missing))
+
+    def has(self, t: int) -> bool:
+        return t in self.missing
+
+    def take(self, t: int) -> tuple[str, int]:
+        while t not in self.done:
+            with user_errors(self.name, self.runner.op_of(self.name)):
+                chunk = next(self.results)
+            for u, digest, size in chunk:
+                self.runner.store.put_record(Record(self.planned.frame_keys[u], digest, "frame"))
+                self.done[u] = (digest, size)
+        return self.done.pop(t)
+
+    def close(self, cancel: bool = False) -> None:
+        if self.pool is not None:
+            self.pool.close(cancel=cancel)
+            self.pool = None
 
 
 def _frame_hashes(runner, name, chain, digests, outside, t) -> list:

@@ -57,3 +57,13 @@ def test_damaged_blobs_are_refused():
         decode_frame(bytes(blob[:-3]))
     with pytest.raises(ValueError, match="not a stored frame"):
         decode_frame(b"MCFR9" + bytes(blob[5:]))
+
+
+def test_frames_stored_by_earlier_versions_still_decode():
+    import struct
+    import zlib
+
+    a = np.random.default_rng(2).integers(0, 256, (6, 5, 3), dtype=np.uint8)
+    old = b"MCFR1" + struct.pack("<IIB", 6, 5, 3) + zlib.compress(a.tobytes(), 1)
+    assert np.array_equal(decode_frame(old), a)
+    assert encode_frame(a)[:5] == b"MCFR3"

@@ -131,3 +131,37 @@ def test_interrupting_a_stream_leaves_no_partial_output(ops, tmp_path, monkeypat
     monkeypatch.undo()
     rep = runner(tmp_path, Store(tmp_path / "c")).run()
     assert rep.nodes["copy"].frames_cached >= 12
+
+
+@pytest.mark.slow
+@pytest.mark.gl
+def test_a_helper_process_renders_ahead_with_the_same_frames(tmp_path, monkeypatch):
+    """With a helper (`mcflow run` with -j 2 or more), a GL first node's missing frames are computed in
+    another process ahead of the chain: the same frame blobs, the same output bytes."""
+    from mcflow.resources import data_dir
+
+    from mcflow.engine import executors
+
+    started = []
+
+    class Counted(executors.ProcessExecutor):
+        def __init__(self, jobs):
+            started.append(jobs)
+            super().__init__(jobs)
+
+    monkeypatch.setattr(executors, "ProcessExecutor", Counted)
+    monkeypatch.setattr(stream, "AHEAD_MIN", 4)
+    monkeypatch.chdir(tmp_path)
+    sets = ["source.frames=10", "source.width=160", "source.height=96"]
+    outs = {}
+    for helpers in (0, 1):
+        d = tmp_path / f"h{helpers}"
+        d.mkdir()
+        g = _spec.parse_graph((data_dir("graphs") / "demo.yaml").read_text().replace("demo.mp4", str(d / "demo.mp4")),
+                              ops=all_ops(), file="demo.yaml", path=tmp_path / "demo.yaml", overrides=sets)
+        r = Runner(g, Store(d / "c"), helpers=helpers)
+        rep = r.run()
+        assert rep.nodes["render"].frames_computed == 10
+        outs[helpers] = ((d / "demo.mp4").read_bytes(), r.data["render"], r.data["composite"])
+        forget_values()
+    assert outs[0] == outs[1] and started == [1]   # the helper ran once, for the run with one
