@@ -36,6 +36,7 @@ from ..op import Frames
 from .frames import decode_frame, encode_frame
 from .plan import user_errors
 from .store import Record
+from .worker import load_value
 
 AHEAD = 6   # frames the chain may run ahead of the sink (each held as an array)
 AHEAD_MIN = 48   # missing frames of a GL first node worth a helper process
@@ -154,8 +155,6 @@ class _Sink(threading.Thread):
         runner, spec = self.runner, self.runner.graph.nodes[self.node]
         t0 = time.perf_counter()
         try:
-            from .worker import load_value
-
             args = [self.feed if spec.inputs.get(i.name) == self.feed_of else
                     load_value(runner.store, runner.data[spec.inputs[i.name]]) if i.name in spec.inputs else None
                     for i in runner.op_of(self.node).inputs]
@@ -176,8 +175,6 @@ def run_chain(runner, chain: list[str], sink: str, reports: dict, report) -> Non
     n = len(first.frame_keys)
     keyers = {name: runner.frame_keyer(name, runner.data) for name in chain[1:]}
     outside = {}   # frame inputs from outside the chain: node -> [(input, value)]
-    from .worker import load_value
-
     for name in chain:
         spec, op = runner.graph.nodes[name], runner.op_of(name)
         outside[name] = [(i.name, load_value(store, runner.data[spec.inputs[i.name]]))
@@ -189,10 +186,10 @@ def run_chain(runner, chain: list[str], sink: str, reports: dict, report) -> Non
     feed = Feed(info, n, store)
     thread = _Sink(runner, sink, feed, chain[-1])
     seconds = dict.fromkeys(chain, 0.0)
+    ahead = _Ahead(runner, chain[0], first)   # starts the helper process, if any, first
     pool = ThreadPoolExecutor(1, thread_name_prefix="mcflow-store")
     pending: deque = deque()
     bars = {name: runner.progress.bar(name, n) for name in chain}
-    ahead = _Ahead(runner, chain[0], first)
     thread.start()
     try:
         for t in range(n):
@@ -327,8 +324,6 @@ def _compute(runner, name, chain, arrays, digests, outside, params, style, t):
         elif i.kind == "frame":
             args.append(values[i.name].get(t))
         else:
-            from .worker import load_value
-
             args.append(load_value(runner.store, runner.data[src]) if src else None)
     kwargs = dict(params)
     style_param = next((p for p, w in op.inject.items() if w == "style"), None)
