@@ -48,16 +48,43 @@ class FeatureCues:
         return len(self.discs[0]) == 0 and len(self.lines) == 0
 
 
+_EDGES: dict[int, tuple] = {}   # id(track) -> (weakref to it, {(tau, spacing): edge}): see edge_at
+_EDGES_PER_TRACK = 512
+
+
 def edge_at(ft: FeatureTrack, tau: float, spacing: float = 3.0):
     """:func:`mcflow.cues.trails.feature_edge` at a possibly fractional frame ``tau``: between frames
     the LCAT is interpolated linearly (Sec. 4.1: ghosting lines are sampled "interpolating if
-    required")."""
+    required").
+
+    A ghosting line drawn at frame ``t`` is drawn again at the frames after it while the streak
+    lasts, so edges are kept per track object for as long as it lives (the same object: the track
+    value is decoded once per process and its arrays are read-only). Treat the result as read-only.
+    """
+    import weakref
+
+    got = _EDGES.get(id(ft))
+    if got is None or got[0]() is not ft:
+        for k in [k for k, (ref, _) in _EDGES.items() if ref() is None]:
+            del _EDGES[k]
+        got = _EDGES[id(ft)] = (weakref.ref(ft), {})
+    memo, key = got[1], (float(tau), float(spacing))
+    if key not in memo:
+        if len(memo) >= _EDGES_PER_TRACK:
+            del memo[next(iter(memo))]
+        memo[key] = _edge_at(ft, tau, spacing)
+    return memo[key]
+
+
+def _edge_at(ft: FeatureTrack, tau: float, spacing: float):
     if float(tau).is_integer():
         return feature_edge(ft, int(tau), spacing=spacing)
     at = np.clip([tau - 1.0, tau, tau + 1.0], 0.0, len(ft) - 1.0)
     frames = np.arange(len(ft), dtype=np.float64)
     rows = np.stack([np.interp(at, frames, ft.lcat[:, k]) for k in range(4)], 1)
-    sub = replace(ft, lcat=rows, confidence=np.ones(3), error=np.zeros(3), occluded=np.zeros(3, bool))
+    lost = np.asarray(ft.lost, bool)
+    near = lost[np.floor(at).astype(int)] | lost[np.ceil(at).astype(int)]   # lost on either side
+    sub = replace(ft, lcat=rows, confidence=np.ones(3), error=np.zeros(3), occluded=np.zeros(3, bool), lost=near)
     return feature_edge(sub, 1, spacing=spacing)
 
 

@@ -193,3 +193,19 @@ def test_styles_readme_documents_every_param_and_shows_every_preset(schema):
             assert f"`{section}.{p}`" in text, f"styles/README.md does not document {section}.{p}"
     for name in preset_names():
         assert f"thumbnails/{name}.png" in text and (folder / "thumbnails" / f"{name}.png").is_file(), name
+
+
+@pytest.mark.slow
+def test_every_preset_renders_the_demo(tmp_path, monkeypatch):
+    """Each preset through the whole demo graph (dense ghosting samples fractional frames, where the
+    track's LCAT is interpolated): every one runs and draws cues."""
+    from mcflow.cli import main
+
+    monkeypatch.delenv("MCFLOW_CACHE", raising=False)
+    monkeypatch.chdir(tmp_path)
+    small = ["--set", "source.frames=16", "--set", "source.width=160", "--set", "source.height=96"]
+    for name in preset_names():
+        out = f"demo-{name}.mp4"
+        assert main(["run", str(data_dir("graphs") / "demo.yaml"), "-q", *small, "--set", f"style={name}",
+                     "-o", out]) == 0, name
+        assert (tmp_path / out).stat().st_size > 1000, name
