@@ -106,8 +106,7 @@ class Runner(Planner):
                         failed.add(e.digest)
                         warn(f"{e}; recomputing it")
                 self._save_manifest(names)
-                fresh = code.new_memo_entries()
-                if fresh:   # keep the parsed code for the next run (old entries of edited files dropped)
+                if code.new_memo_entries():   # keep the parsed code for the next run (old entries of edited files dropped)
                     self.store.put_json("runs", CODE_MEMO, code.memo_entries())
         except (NotACache, OutputError) as e:
             raise RunError(str(e)) from None
@@ -190,11 +189,12 @@ class Runner(Planner):
         """Run ``name`` with the per-frame nodes and the sink it feeds as one pipeline
         (:mod:`mcflow.engine.stream`); the nodes it ran besides ``name``, none where it does not apply."""
         found = stream.chain_of(self, name, names)
-        if found is None or all(self.store.get_record(k) is not None for k in planned.frame_keys):
+        missing = [t for t, k in enumerate(planned.frame_keys) if self.store.get_record(k) is None] if found else []
+        if not missing:
             return []
         chain, sink = found
         reps = {n: report.nodes.setdefault(n, NodeReport()) for n in chain + [sink]}
-        stream.run_chain(self, chain, sink, reps, report)
+        stream.run_chain(self, chain, sink, reps, report, missing)
         for n in chain[1:] + [sink]:
             reps[n].key, reps[n].data = self.planned[n].key, self.data[n]
         return chain[1:] + [sink]

@@ -168,8 +168,9 @@ class _Sink(threading.Thread):
                 self.feed.cond.notify_all()
 
 
-def run_chain(runner, chain: list[str], sink: str, reports: dict, report) -> None:
-    """Compute ``chain``'s missing frames and run ``sink`` on the last one's, as one pipeline."""
+def run_chain(runner, chain: list[str], sink: str, reports: dict, report, missing: list[int]) -> None:
+    """Compute ``chain``'s missing frames and run ``sink`` on the last one's, as one pipeline
+    (``missing``: the frames of the first node not in the cache)."""
     store = runner.store
     first = runner.planned[chain[0]]
     n = len(first.frame_keys)
@@ -186,7 +187,7 @@ def run_chain(runner, chain: list[str], sink: str, reports: dict, report) -> Non
     feed = Feed(info, n, store)
     thread = _Sink(runner, sink, feed, chain[-1])
     seconds = dict.fromkeys(chain, 0.0)
-    ahead = _Ahead(runner, chain[0], first)   # starts the helper process, if any, first
+    ahead = _Ahead(runner, chain[0], first, missing)   # starts the helper process, if any, first
     pool = ThreadPoolExecutor(1, thread_name_prefix="mcflow-store")
     pending: deque = deque()
     bars = {name: runner.progress.bar(name, n) for name in chain}
@@ -268,16 +269,12 @@ class _Ahead:
     digests of stored blobs (a cue layer is a few KB), in order.
     """
 
-    def __init__(self, runner, name: str, planned):
+    def __init__(self, runner, name: str, planned, missing: list[int]):
         self.runner, self.name, self.planned = runner, name, planned
         self.done: dict[int, tuple[str, int]] = {}
         self.missing: set[int] = set()
         self.pool = self.results = None
-        op = runner.op_of(name)
-        if runner.helpers < 1 or not op.gl:
-            return
-        missing = [t for t, k in enumerate(planned.frame_keys) if runner.store.get_record(k) is None]
-        if len(missing) < AHEAD_MIN:
+        if runner.helpers < 1 or not runner.op_of(name).gl or len(missing) < AHEAD_MIN:
             return
         from .executors import ProcessExecutor
         from .worker import compute_frames
