@@ -32,15 +32,17 @@ def draw_cues(layer: CueLayer, groups, mesh=None) -> np.ndarray:
     """
     h, w = layer.height, layer.width
     out = None
-    buf = np.empty((h, w, 4), np.uint8)
     hidden = np.zeros((h, w), np.uint8)
     for g in groups:
         layer.clear()
-        layer.lines(*g.lines.packed())
+        packed = g.lines.packed()
+        layer.lines(*packed)
         layer.discs(*g.discs, blend="max")
-        img = layer.read(buf)
+        drawn = _drawn_box(packed, g.discs, w, h)
+        img = layer.read_box(drawn)   # a few streaks cover a small part of the frame: read that part
         if mesh is not None and getattr(g, "warp", None) is not None:
             img = mesh.warp_layer(img, g.warp)
+            drawn = _lit_box(img)
         if g.holes:
             polys = [np.round(np.asarray(c, np.float64) * 4).astype(np.int32) for c in g.holes]
             for poly in polys:   # one at a time: fillPoly of several fills where they overlap even-odd
@@ -53,6 +55,38 @@ def draw_cues(layer: CueLayer, groups, mesh=None) -> np.ndarray:
             hidden[box] = 0
         if getattr(g, "hidden", None) is not None:
             img[g.hidden] = 0
-        # the first group needs no compositing: over a transparent layer it is itself
-        out = img.copy() if out is None else over_layers(out, img)
+        # the first group needs no compositing: over a transparent layer it is itself; outside
+        # its box a group is transparent, and "over" a transparent pixel keeps what is below
+        if out is None:
+            out = img
+        else:
+            x0, y0, x1, y1 = drawn
+            out[y0:y1, x0:x1] = over_layers(out[y0:y1, x0:x1], img[y0:y1, x0:x1])
     return out if out is not None else np.zeros((h, w, 4), np.uint8)
+
+
+_MARGIN = 4   # px beyond a disc's radius or half a line's width that anti-aliasing may reach
+
+
+def _drawn_box(packed, discs, w: int, h: int) -> tuple[int, int, int, int]:
+    """(x0, y0, x1, y1): a box holding every pixel the lines ``packed`` and the ``discs`` may touch."""
+    points, _, widths, _, _ = packed
+    centers, radii = np.asarray(discs[0], np.float64).reshape(-1, 2), np.asarray(discs[1], np.float64)
+    reach = [(np.asarray(points, np.float64).reshape(-1, 2), 0.5 * np.asarray(widths, np.float64).reshape(-1)),
+             (centers, np.broadcast_to(radii, (len(centers),)).astype(np.float64))]
+    lo = [p - r[:, None] for p, r in reach if len(p)]
+    hi = [p + r[:, None] for p, r in reach if len(p)]
+    if not lo:
+        return 0, 0, 0, 0
+    lo, hi = np.min([a.min(0) for a in lo], 0), np.max([a.max(0) for a in hi], 0)
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+        return 0, 0, w, h
+    x0, y0 = (max(int(np.floor(v)) - _MARGIN, 0) for v in lo)
+    x1, y1 = min(int(np.ceil(hi[0])) + _MARGIN + 1, w), min(int(np.ceil(hi[1])) + _MARGIN + 1, h)
+    return (x0, y0, x1, y1) if x1 > x0 and y1 > y0 else (0, 0, 0, 0)
+
+
+def _lit_box(img: np.ndarray) -> tuple[int, int, int, int]:
+    """(x0, y0, x1, y1) round the pixels of a layer that are not all zero."""
+    x, y, bw, bh = cv2.boundingRect((np.ascontiguousarray(img).view(np.uint32)[..., 0] != 0).astype(np.uint8))
+    return x, y, x + bw, y + bh

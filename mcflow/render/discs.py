@@ -102,6 +102,14 @@ class Target:
         self._read_fbo.read_into(out, components=4, dtype="f1", alignment=1)
         return out
 
+    def read_box(self, x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
+        """Pixels ``[y0:y1, x0:x1]`` only (rows counted from the top, as :meth:`read` gives them)."""
+        if self.samples:
+            self.ctx.copy_framebuffer(self._read_fbo, self.fbo)
+        out = np.empty((y1 - y0, x1 - x0, 4), np.uint8)
+        self._read_fbo.read_into(out, viewport=(x0, y0, x1 - x0, y1 - y0), components=4, dtype="f1", alignment=1)
+        return out
+
     def release(self) -> None:
         unbind_framebuffer(self.ctx)
         for obj in reversed(self._objects):

@@ -89,6 +89,17 @@ class CueLayer(LayerOwner):
         self._lines.draw(self._target, rows)
         check_gl_error(f"drawing {rows.shape[0]} line segments into the cue layer", self.ctx)
 
+    def read_box(self, box: tuple[int, int, int, int]) -> np.ndarray:
+        """The layer as :meth:`read` gives it, read back only inside ``box`` (x0, y0, x1, y1): zero
+        outside, which the caller knows holds nothing drawn."""
+        self._check()
+        out = np.zeros(self._target.shape, np.uint8)
+        x0, y0, x1, y1 = box
+        if x1 > x0 and y1 > y0:
+            out[y0:y1, x0:x1] = self._target.read_box(x0, y0, x1, y1)
+            check_gl_error("reading the cue layer back", self.ctx)
+        return out
+
     def read(self, out: np.ndarray | None = None) -> np.ndarray:
         """Return the layer as (H, W, 4) uint8 premultiplied RGBA, row 0 = top (``out`` if given).
 
