@@ -235,7 +235,7 @@ def run_chain(runner, chain: list[str], sink: str, reports: dict, report, missin
         ahead.close(cancel=True)
         feed.stop(e)
         thread.join()
-        pool.shutdown(wait=True, cancel_futures=True)
+        pool.shutdown(wait=True)   # frames made are kept: storing the few in flight is quick
         if isinstance(e, StreamStopped) and thread.error is not None:
             raise thread.error from None
         raise

@@ -130,7 +130,7 @@ def test_interrupting_a_stream_leaves_no_partial_output(ops, tmp_path, monkeypat
     assert not (tmp_path / "sums.json").exists()
     monkeypatch.undo()
     rep = runner(tmp_path, Store(tmp_path / "c")).run()
-    assert rep.nodes["copy"].frames_cached >= 12
+    assert rep.nodes["copy"].frames_cached == 13   # frames 0-12 were made before the interrupt: all kept
 
 
 @pytest.mark.slow
