@@ -59,7 +59,7 @@ MEMO_LIMIT = 4000
 
 
 def use_memo(entries: dict | None) -> None:
-    """Start from ``entries`` (what :func:`new_memo_entries` gave another process) instead of parsing."""
+    """Start from ``entries`` (what :func:`memo_entries` gave a previous run) instead of parsing."""
     _MEMO.clear()
     _MEMO_NEW.clear()
     _USED.clear()

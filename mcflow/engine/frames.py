@@ -39,10 +39,10 @@ def _box(a):
     return int(rows[0]), int(cols[0]), int(rows[-1] - rows[0] + 1), int(cols[-1] - cols[0] + 1)
 
 
-def _zstd():
+def _compressor():
     import zstandard
 
-    return zstandard.ZstdCompressor(level=1), zstandard.ZstdDecompressor()
+    return zstandard.ZstdCompressor(level=1)   # one per call: a zstd context is not thread-safe
 
 
 def encode_frame(image) -> bytes:
@@ -61,7 +61,7 @@ def encode_frame(image) -> bytes:
         raise TypeError(f"a frame must be uint8, got {a.dtype}")
     if not (a.ndim == 2 or (a.ndim == 3 and a.shape[2] in (3, 4))):
         raise ValueError(f"a frame must be (H, W), (H, W, 3) or (H, W, 4), got {a.shape}")
-    pack = _zstd()[0]
+    pack = _compressor()
     if a.ndim == 3 and a.shape[2] == 4:
         top, left, rows, cols = _box(a)
         crop = np.ascontiguousarray(a[top:top + rows, left:left + cols])
@@ -76,7 +76,8 @@ def _unpack(data, start: int, size: int, zstd: bool) -> bytes:
     import zstandard
 
     try:
-        pixels = _zstd()[1].decompress(data[start:], max_output_size=size) if zstd else zlib.decompress(data[start:])
+        pixels = (zstandard.ZstdDecompressor().decompress(data[start:], max_output_size=size) if zstd
+                  else zlib.decompress(data[start:]))
     except (zlib.error, zstandard.ZstdError) as e:
         raise ValueError(f"a stored frame is damaged: {e}") from None
     if len(pixels) != size:
