@@ -7,7 +7,7 @@ all stand on it.
 ``inputs:`` in a graph), keyword-only ones *params* (from ``params:``, a style or ``--set``). A
 per-frame op takes the frame index ``t`` first and is called once per output frame. Annotations say
 what the engine does with a parameter: ``Frame`` (per-frame ops: frame ``t`` of a frames input, its
-key depending on that frame alone), ``Frames`` (a whole sequence, streamed), a :class:`Kind` (the
+key depending on that frame alone; ``FrameSize``: only its (height, width), not decoded), ``Frames`` (a whole sequence, streamed), a :class:`Kind` (the
 kind of value a wire carries, checked at load), ``File`` (an input path hashed by content),
 ``OutPath`` (an output path: the op is a *sink*, rerun when its file is gone or changed); and,
 injected by the engine and never hashed, ``Progress`` (``progress(total, desc)`` -> a bar),
@@ -70,9 +70,16 @@ class Frames(Kind):
         for t in range(len(self)):
             yield self.get(t)
 
+    def size(self, t: int) -> tuple[int, int]:  # (height, width); sources knowing it undecoded override it
+        return tuple(self.get(t).shape[:2])
+
 
 class Frame:
     """Annotation: one frame of a :class:`Frames` input (per-frame ops only)."""
+
+
+class FrameSize:
+    """Annotation: only the (height, width) of frame ``t`` (not decoded; keyed as a ``Frame``)."""
 
 
 def gives(op: "Op") -> type | None:
@@ -103,8 +110,7 @@ class Style:
 
 
 class Checkpoint:
-    """Annotation: the engine injects a store of partial results (``get(name)``, ``put(name, value)``)
-    so a whole-clip op killed half-way resumes; ``put_blob(bytes) -> digest`` keeps a part of its result."""
+    """Annotation: the engine injects partial results (``get``/``put(name)``, ``put_blob``) to resume."""
 
 
 class Code(str):
@@ -116,6 +122,7 @@ class Input:
     name: str
     kind: str  # "frame" | "frames" | "value"
     optional: bool = False
+    size_only: bool = False  # a "frame" input annotated FrameSize
     takes: type | None = None  # a Kind subclass, for a "value" input that declares one
 
 
@@ -167,20 +174,12 @@ def node(name: str | None = None, *, per_frame: bool = False, style: dict | None
          files: Callable[[], list] | None = None, version: int = 1) -> Callable:
     """Register a function as an op named ``name`` (default: the function's name).
 
-    Parameters
-    ----------
-    per_frame
-        The op is called per output frame as ``fn(t, *inputs, **params)``.
-    style
-        ``{section: {param: default}}``: the style schema this op reads.
-    gl
-        The op draws with OpenGL: one context per process, so its frames are never computed by
-        threads sharing one.
-    files
-        Returns the paths of files beyond Python modules whose bytes are part of the op's code
-        (its shader programs and what they include); called when a key is made.
-    version
-        Bump to invalidate results when something the source hash cannot see changed.
+    ``per_frame``: called per output frame as ``fn(t, *inputs, **params)``. ``style``: ``{section:
+    {param: default}}``, the style schema it reads. ``gl``: it draws with OpenGL (one context per
+    process, so its frames are never computed by threads sharing one). ``files``: returns the paths
+    of files beyond Python modules whose bytes are part of its code (shader programs and what they
+    include), called when a key is made. ``version``: bump to invalidate results when something the
+    source hash cannot see changed.
     """
 
     def wrap(fn: Callable) -> Callable:
@@ -208,10 +207,11 @@ def _make_op(name, fn, per_frame, style, gl, files, version) -> Op:
         positional = positional[1:]
     for p in positional:
         ann = hints.get(p.name)
-        kind = "frame" if ann is Frame else "frames" if ann is Frames else "value"
+        kind = "frame" if ann in (Frame, FrameSize) else "frames" if ann is Frames else "value"
         if kind == "frame" and not per_frame:
             raise TypeError(f"op {name!r}: `Frame` inputs need per_frame=True (use `Frames`)")
-        inputs.append(Input(p.name, kind, optional=p.default is not _MISSING, takes=_kind_of(ann)))
+        inputs.append(Input(p.name, kind, optional=p.default is not _MISSING, takes=_kind_of(ann),
+                            size_only=ann is FrameSize))
     for p in sig.parameters.values():
         if p.kind is not p.KEYWORD_ONLY:
             continue

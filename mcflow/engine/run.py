@@ -302,8 +302,8 @@ class Runner(Planner):
     def frame_tasks(self, name: str, planned: Planned, missing: list[int]) -> list[FrameTask]:
         """The frames ``missing`` of per-frame node ``name`` as tasks of :data:`CHUNK` frames."""
         op, spec = self.op_of(name), self.graph.nodes[name]
-        ins = tuple((i.kind, self.data[spec.inputs[i.name]]) if i.name in spec.inputs else ("none", "")
-                    for i in op.inputs)
+        ins = tuple(("size" if i.size_only else i.kind, self.data[spec.inputs[i.name]]) if i.name in spec.inputs
+                    else ("none", "") for i in op.inputs)
         style_param = next((p for p, w in op.inject.items() if w == "style"), None)
         return [FrameTask(str(self.store.root), op.name, op.module, ins,
                           tuple((t, *planned.frame_params[t]) for t in missing[i:i + CHUNK]), style_param)

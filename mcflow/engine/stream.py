@@ -317,9 +317,9 @@ def _compute(runner, name, chain, arrays, digests, outside, params, style, t):
         if i.kind == "frame" and src in chain:
             if src not in arrays:   # cached upstream, computed here: read it once
                 arrays[src] = decode_frame(runner.store.get_blob(digests[src][t]))
-            args.append(arrays[src])
+            args.append(arrays[src].shape[:2] if i.size_only else arrays[src])
         elif i.kind == "frame":
-            args.append(values[i.name].get(t))
+            args.append(values[i.name].size(t) if i.size_only else values[i.name].get(t))
         else:
             args.append(load_value(runner.store, runner.data[src]) if src else None)
     kwargs = dict(params)

@@ -55,6 +55,7 @@ class FrameTask:
     op: str
     module: str  # imported first, so ops defined outside mcflow.nodes work in worker processes
     inputs: tuple[tuple[str, str], ...]  # (kind, data hash) per positional input; ("none", "") if unwired
+    #                                       kind "size": a FrameSize input
     frames: tuple[tuple[int, dict, dict], ...]
     style_param: str | None = None
 
@@ -68,7 +69,8 @@ def compute_frames(task: FrameTask) -> list[tuple[int, str, int]]:
     values = [load_value(store, h) if kind != "none" else None for kind, h in task.inputs]
     out = []
     for t, params, style in task.frames:
-        args = [v.get(t) if kind == "frame" else v for (kind, _), v in zip(task.inputs, values)]
+        args = [v.get(t) if kind == "frame" else v.size(t) if kind == "size" else v
+                for (kind, _), v in zip(task.inputs, values)]
         kwargs = dict(params)
         if task.style_param:
             kwargs[task.style_param] = style

@@ -51,6 +51,9 @@ class VideoClip(Frames):
     def get(self, t: int):
         return self._reader()[t]
 
+    def size(self, t: int) -> tuple[int, int]:
+        return int(self.info["height"]), int(self.info["width"])   # every frame's, checked as each decodes
+
 
 @node()
 def read_video(*, path: File, fps: Annotated[float, Range(0.1, 1000)] | None = None,

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from ..op import Frame, Style, node
+from ..op import FrameSize, Style, node
 from .kinds import Collisions, DepthCodes, Occlusion, Selection, Tracks
 from ..op import Range
 
@@ -52,7 +52,7 @@ def _deformations(track, collisions, t: int, section) -> dict:
 
 
 @node(per_frame=True, style={"streak": {}, "ghost": {}, "echo": {}, "deform": {}}, gl=True, files=_shader_files)
-def render(t, frames: Frame, select: Selection, track: Tracks, depth: DepthCodes, occlusion: Occlusion = None,
+def render(t, frames: FrameSize, select: Selection, track: Tracks, depth: DepthCodes, occlusion: Occlusion = None,
            collisions: Collisions = None, *,
            opacity: Annotated[float, Range(0, 1)] = 1.0,
            style: Style) -> Any:
@@ -64,7 +64,7 @@ def render(t, frames: Frame, select: Selection, track: Tracks, depth: DepthCodes
     from ..cues.options import CueStyle
     from ..render.cues import draw_cues
 
-    h, w = frames.shape[:2]
+    h, w = frames
     maps = _deformations(track, collisions, t, style["deform"])
     mesh = None
     if any(m is not None for m in maps.values()):

@@ -48,6 +48,17 @@ def t_copy(t, frames: Frame) -> object:
     LOG.append(("t_copy", t))
     return frames
 ''',
+    "t_size": '''
+from mcflow.op import FrameSize
+
+
+@node("t_size", per_frame=True)
+def t_size(t, frames: FrameSize) -> object:
+    import numpy as np
+
+    LOG.append(("t_size", t, frames))
+    return np.full((*frames, 3), t, np.uint8)
+''',
     "t_warn": '''
 @node("t_warn")
 def t_warn(*, value: int = 1) -> dict:
