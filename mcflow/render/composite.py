@@ -64,11 +64,15 @@ def _over(top: np.ndarray, bottom: np.ndarray, w: int) -> np.ndarray:
 def _over_box(top: np.ndarray, bottom: np.ndarray, w: int) -> np.ndarray:
     """:func:`_over`, computed only inside the bounding box of ``top``'s non-zero pixels (a cue layer
     is mostly empty); outside it a zero ``top`` leaves ``bottom`` exactly as it is."""
-    used = top.reshape(top.shape[0], -1).any(axis=1)
-    rows = np.flatnonzero(used)
+    if top.flags.c_contiguous:   # RGBA pixels as 32-bit words: a 4x shorter (and vectorised) scan
+        words = top.view(np.uint32).reshape(top.shape[:2])
+        rows = np.flatnonzero(words.max(axis=1))
+        cols = np.flatnonzero(words[rows[0]: rows[-1] + 1].max(axis=0)) if len(rows) else rows
+    else:
+        rows = np.flatnonzero(top.reshape(top.shape[0], -1).any(axis=1))
+        cols = np.flatnonzero(top[rows[0]: rows[-1] + 1].any(axis=(0, 2))) if len(rows) else rows
     if len(rows) == 0:
         return bottom.copy()
-    cols = np.flatnonzero(top[rows[0]: rows[-1] + 1].any(axis=(0, 2)))
     box = np.s_[rows[0]: rows[-1] + 1, cols[0]: cols[-1] + 1]
     out = bottom.copy()
     out[box] = _over(top[box], bottom[box], w)

@@ -129,3 +129,8 @@ def test_sparse_layers_composite_exactly_as_the_full_formula(opacity):
     assert np.array_equal(over_layers(bottom, layer, opacity), _over(layer, bottom, w))
     empty = np.zeros_like(layer)
     assert np.array_equal(over(empty, frame, opacity), frame)
+    big = np.zeros((70, 90, 4), np.uint8)   # a layer that is a view into a larger one (not contiguous)
+    big[5:65, 7:87] = layer
+    assert not big[5:65, 7:87].flags.c_contiguous
+    assert np.array_equal(over(big[5:65, 7:87], frame, opacity), _over(layer, frame, w))
+    assert np.array_equal(over(layer[:, :1], frame[:, :1], opacity), _over(layer[:, :1], frame[:, :1], w))
