@@ -14,13 +14,18 @@ and stretch -> write). Measured, each as a fresh `mcflow run` process on one cac
 - a restyle of one render param (twice; once more with ``-j 1``, no helper process); a keyframe edit touching frames 100-130 only (the render node
   must compute exactly those 31 frames: read from `--report`); a switch of preset; `--preview`.
 
-Prints a table and writes bench/results/restyle.json (with each run's per-node seconds).
+Prints a table and writes bench/results/restyle.json (with each run's per-node seconds). Each run's
+CPU seconds (its process and helpers) are printed beside its wall time, with the least wall time
+that work can take on this machine's cores: a speed target not met is said to be so, and whether
+the work itself is too much for the cores or the stages wait on each other.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -73,19 +78,31 @@ def io_floor(clip: Path, out: Path) -> float:
     return time.perf_counter() - t0
 
 
+def cpu_self() -> float:
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def cpu_children() -> float:
+    """CPU seconds of every finished child process (and of their helpers, which they waited for)."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def timed(cmd: list[str]) -> float:
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True)
     return time.perf_counter() - t0
 
 
-def run(cwd: Path, *args: str) -> tuple[float, dict]:
+def run(cwd: Path, *args: str) -> tuple[float, dict, float]:
+    """(wall seconds, the report's nodes, CPU seconds of the run and its helper processes)."""
     rep = cwd / "r.json"
     rep.unlink(missing_ok=True)
-    t0 = time.perf_counter()
+    c0, t0 = cpu_children(), time.perf_counter()
     subprocess.run([sys.executable, "-m", "mcflow", "run", "g.yaml", "-q", "--report", "r.json", *args],
                    cwd=cwd, check=True)
-    return time.perf_counter() - t0, json.loads(rep.read_text())["nodes"]
+    return time.perf_counter() - t0, json.loads(rep.read_text())["nodes"], cpu_children() - c0
 
 
 def main() -> None:
@@ -100,13 +117,19 @@ def main() -> None:
                         "--size", args.size, "--camera", "pan", "-o", "clip.mp4", "--outlines", "outlines.json"],
                        cwd=d, check=True, capture_output=True)
         (d / "g.yaml").write_text(GRAPH)
-        floors = [io_floor(d / "clip.mp4", d / f"floor{i}.mp4") for i in range(3)]
+        floors, floor_cpu = [], []
+        for i in range(3):
+            c0 = cpu_self()
+            floors.append(io_floor(d / "clip.mp4", d / f"floor{i}.mp4"))
+            floor_cpu.append(cpu_self() - c0)
         floor = statistics.median(floors)
+        cores = os.cpu_count() or 1
         bare = statistics.median(timed([sys.executable, "-c", "pass"]) for _ in range(5))
 
-        def row(name, secs, nodes, target=None, ok=None):
+        def row(name, secs, nodes, cpu, target=None, ok=None):
             recomputed = [n for n in ANALYSIS if nodes[n]["status"] != "cached"]
             r = {"run": name, "seconds": secs, "x_floor": secs / floor, "analysis_recomputed": recomputed,
+                 "cpu_s": cpu, "cpu_bound_s": cpu / cores,
                  "render_frames": nodes["render"]["frames_computed"],
                  "nodes_s": {n: v["seconds"] for n, v in nodes.items()}, "target": target}
             r["met"] = None if ok is None else bool(ok(r))
@@ -116,9 +139,8 @@ def main() -> None:
             return r["x_floor"] <= 1.3 and not r["analysis_recomputed"]
 
         row("first full run", *run(d))
-        noops = [run(d) for _ in range(3)]
-        secs = statistics.median(s for s, _ in noops)
-        row("no-op rerun", secs, noops[0][1], f"<= {bare + 0.5:.2f} s (start-up + 0.5)",
+        noops = sorted((run(d) for _ in range(3)), key=lambda x: x[0])   # the median by wall time
+        row("no-op rerun", *noops[1], f"<= {bare + 0.5:.2f} s (start-up + 0.5)",
             lambda r: r["seconds"] <= bare + 0.5)
         for w in (9, 10):
             row(f"restyle: streak.width={w}", *run(d, "--set", f"style.streak.width={w}"), "<= 1.3x floor", fast)
@@ -133,17 +155,28 @@ def main() -> None:
     print(f"clip: {args.frames} frames at {args.size}, 2 features; I/O floor (decode + encode with mcflow's reader "
           f"and writer, write_video's defaults) {floor:.2f} s (median of {', '.join(f'{f:.2f}' for f in floors)}); "
           f"interpreter start-up {bare:.3f} s")
-    print(f"{'run':34} {'seconds':>8} {'x floor':>8} {'render fr':>9} {'analysis redone':>15}  "
-          f"{'target':30} per node (s)")
+    print(f"the floor used {statistics.median(floor_cpu):.1f} CPU-s; 'CPU-s': the run's processes' CPU "
+          f"seconds; 'CPU-s / {cores}': the least wall time that work can take on this machine's {cores} cores")
+    print(f"{'run':34} {'seconds':>8} {'x floor':>8} {'CPU-s':>7} {f'CPU-s / {cores}':>10} {'render fr':>9} "
+          f"{'analysis redone':>15}  {'target':30} per node (s)")
     for r in rows:
         per = " ".join(f"{n}={s:.1f}" for n, s in r["nodes_s"].items() if s >= 0.05)
         verdict = "" if r["met"] is None else f"{r['target']}: {'met' if r['met'] else 'NOT met'}"
-        print(f"{r['run']:34} {r['seconds']:8.2f} {r['x_floor']:8.2f} {r['render_frames']:9d} "
-              f"{len(r['analysis_recomputed']):15d}  {verdict:30} {per}")
+        print(f"{r['run']:34} {r['seconds']:8.2f} {r['x_floor']:8.2f} {r['cpu_s']:7.1f} {r['cpu_bound_s']:10.2f} "
+              f"{r['render_frames']:9d} {len(r['analysis_recomputed']):15d}  {verdict:30} {per}")
+    for r in rows:   # why a speed target is not met: the work itself, or time lost waiting
+        if r["met"] is False and r["target"] == "<= 1.3x floor":
+            b, idle = r["cpu_bound_s"] / floor, r["seconds"] - r["cpu_bound_s"]
+            fits = "within the target" if b <= 1.3 else "more than the target allows, however well it overlaps"
+            why = (f"its work alone, {r['cpu_s']:.1f} CPU-s, takes at least {r['cpu_bound_s']:.1f} s on {cores} cores "
+                   f"({b:.2f}x the floor: {fits}); "
+                   f"the other {idle:.1f} s the cores were not both busy (start-up, stages waiting on each other)")
+            print(f"NOT met, {r['run']}: {why}")
     out = REPO / "bench" / "results"
     out.mkdir(parents=True, exist_ok=True)
     (out / "restyle.json").write_text(json.dumps(
-        {"frames": args.frames, "size": args.size, "io_floor_s": floor, "io_floors_s": floors, "interpreter_s": bare,
+        {"frames": args.frames, "size": args.size, "io_floor_s": floor, "io_floors_s": floors,
+         "io_floor_cpu_s": floor_cpu, "cores": cores, "interpreter_s": bare,
          "runs": rows},
         indent=2) + "\n")
 
