@@ -89,9 +89,16 @@ def cpu_children() -> float:
     return r.ru_utime + r.ru_stime
 
 
+# Every process this bench starts caches bytecode, as a Python install does, in the bench's own temporary
+# folder (set in main); where the environment turns bytecode caching off (PYTHONDONTWRITEBYTECODE), each
+# `mcflow run` of an editable install would compile mcflow's modules again (about 0.2-0.3 s here).
+ENV = dict(os.environ)
+NO_BYTECODE = ENV.pop("PYTHONDONTWRITEBYTECODE", None)
+
+
 def timed(cmd: list[str]) -> float:
     t0 = time.perf_counter()
-    subprocess.run(cmd, check=True)
+    subprocess.run(cmd, check=True, env=ENV)
     return time.perf_counter() - t0
 
 
@@ -101,7 +108,7 @@ def run(cwd: Path, *args: str) -> tuple[float, dict, float]:
     rep.unlink(missing_ok=True)
     c0, t0 = cpu_children(), time.perf_counter()
     subprocess.run([sys.executable, "-m", "mcflow", "run", "g.yaml", "-q", "--report", "r.json", *args],
-                   cwd=cwd, check=True)
+                   cwd=cwd, check=True, env=ENV)
     return time.perf_counter() - t0, json.loads(rep.read_text())["nodes"], cpu_children() - c0
 
 
@@ -113,9 +120,10 @@ def main() -> None:
     rows: list[dict] = []
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
+        ENV["PYTHONPYCACHEPREFIX"] = str(d / "pycache")
         subprocess.run([sys.executable, "-m", "mcflow", "synth", "crossing", "--frames", str(args.frames),
                         "--size", args.size, "--camera", "pan", "-o", "clip.mp4", "--outlines", "outlines.json"],
-                       cwd=d, check=True, capture_output=True)
+                       cwd=d, check=True, capture_output=True, env=ENV)
         (d / "g.yaml").write_text(GRAPH)
         floors, floor_cpu = [], []
         for i in range(3):
@@ -155,6 +163,9 @@ def main() -> None:
     print(f"clip: {args.frames} frames at {args.size}, 2 features; I/O floor (decode + encode with mcflow's reader "
           f"and writer, write_video's defaults) {floor:.2f} s (median of {', '.join(f'{f:.2f}' for f in floors)}); "
           f"interpreter start-up {bare:.3f} s")
+    if NO_BYTECODE:
+        print("(PYTHONDONTWRITEBYTECODE is set here: the runs above cached bytecode in the bench's temporary "
+              "folder regardless, as an installed mcflow has it)")
     print(f"the floor used {statistics.median(floor_cpu):.1f} CPU-s; 'CPU-s': the run's processes' CPU "
           f"seconds; 'CPU-s / {cores}': the least wall time that work can take on this machine's {cores} cores")
     print(f"{'run':34} {'seconds':>8} {'x floor':>8} {'CPU-s':>7} {f'CPU-s / {cores}':>10} {'render fr':>9} "

@@ -27,11 +27,12 @@ import weakref
 from dataclasses import dataclass
 from pathlib import Path
 
-import moderngl
+from typing import TYPE_CHECKING
 
 from mcflow.resources import data_dir
 
-from .context import get_context
+if TYPE_CHECKING:   # moderngl is imported where a program is built: planning a run only hashes files
+    import moderngl
 
 MAX_INCLUDE_DEPTH = 8
 STAGES = ("VERTEX_SHADER", "GEOMETRY_SHADER", "FRAGMENT_SHADER")
@@ -239,6 +240,10 @@ def load_program(
         On a missing file, a bad include (missing, cyclic, too deep) or a
         compile/link failure; driver messages are mapped to ``file:line``.
     """
+    import moderngl
+
+    from .context import get_context
+
     ctx = ctx if ctx is not None else get_context()
     base = _root(root)
     sources = stage_sources(name, defines, base)

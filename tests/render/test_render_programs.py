@@ -208,3 +208,16 @@ def test_missing_program_and_bad_defines(root):
     with pytest.raises(ShaderError, match="must be bool, int, float or str"):
         stage_sources("value", {"X": [1, 2]}, root=root)
     assert "#define X 2.0" in stage_sources("value", {"X": 2.0}, root=root)["VERTEX_SHADER"]
+
+
+def test_the_shader_files_are_listed_without_numpy_or_a_gl_library():
+    """Planning a run hashes each GL op's shader files; a rerun with everything cached should not pay
+    for importing numpy or moderngl to do it."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from mcflow.render.programs import program_files; "
+            "names = [p.name for p in program_files('disc')]; "
+            "print(names[0], 'numpy' in sys.modules, 'moderngl' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["disc.glsl", "False", "False"]
