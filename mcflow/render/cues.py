@@ -41,8 +41,7 @@ def draw_cues(layer: CueLayer, groups, mesh=None) -> np.ndarray:
         drawn = _drawn_box(packed, g.discs, w, h)
         img = layer.read_box(drawn)   # a few streaks cover a small part of the frame: read that part
         if mesh is not None and getattr(g, "warp", None) is not None:
-            img = mesh.warp_layer(img, g.warp)
-            drawn = _lit_box(img)
+            img, drawn = mesh.warp_box(img, g.warp, within=drawn)
         if g.holes:
             polys = [np.round(np.asarray(c, np.float64) * 4).astype(np.int32) for c in g.holes]
             for poly in polys:   # one at a time: fillPoly of several fills where they overlap even-odd
@@ -53,8 +52,9 @@ def draw_cues(layer: CueLayer, groups, mesh=None) -> np.ndarray:
             box = np.s_[y0:y0 + bh + 3, x0:x0 + bw + 3]
             img[box][hidden[box].astype(bool)] = 0
             hidden[box] = 0
-        if getattr(g, "hidden", None) is not None:
-            img[g.hidden] = 0
+        if getattr(g, "hidden", None) is not None:   # inside the drawn box: the rest is empty
+            x0, y0, x1, y1 = drawn
+            img[y0:y1, x0:x1][g.hidden[y0:y1, x0:x1]] = 0
         # the first group needs no compositing: over a transparent layer it is itself; outside
         # its box a group is transparent, and "over" a transparent pixel keeps what is below
         if out is None:
@@ -85,8 +85,3 @@ def _drawn_box(packed, discs, w: int, h: int) -> tuple[int, int, int, int]:
     x1, y1 = min(int(np.ceil(hi[0])) + _MARGIN + 1, w), min(int(np.ceil(hi[1])) + _MARGIN + 1, h)
     return (x0, y0, x1, y1) if x1 > x0 and y1 > y0 else (0, 0, 0, 0)
 
-
-def _lit_box(img: np.ndarray) -> tuple[int, int, int, int]:
-    """(x0, y0, x1, y1) round the pixels of a layer that are not all zero."""
-    x, y, bw, bh = cv2.boundingRect((np.ascontiguousarray(img).view(np.uint32)[..., 0] != 0).astype(np.uint8))
-    return x, y, x + bw, y + bh

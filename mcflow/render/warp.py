@@ -55,20 +55,32 @@ class WarpMesh:
                    step: float = STEP) -> np.ndarray:
         """A frame-sized premultiplied RGBA ``layer`` warped whole by ``moved`` (frame pixels ->
         frame pixels): only the box of its non-empty pixels is meshed. (H, W, 4) uint8."""
+        return self.warp_box(layer, moved, step=step)[0]
+
+    def warp_box(self, layer: np.ndarray, moved: Callable[[np.ndarray], np.ndarray], *,
+                 within: tuple[int, int, int, int] | None = None,
+                 step: float = STEP) -> tuple[np.ndarray, tuple[int, int, int, int]]:
+        """:meth:`warp_layer`, and the box ``(x0, y0, x1, y1)`` of the result that can be lit.
+        ``within``, where given, is a box outside which ``layer`` is known to be empty (looked
+        in for its pixels instead of the whole frame; the result is the same)."""
         import cv2
 
         out = np.zeros_like(layer)
-        bx, by, bw, bh = cv2.boundingRect(np.ascontiguousarray(layer[..., 3]))
+        h, w = layer.shape[:2]
+        wx, wy, wx1, wy1 = within if within is not None else (0, 0, w, h)
+        bx, by, bw, bh = cv2.boundingRect(np.ascontiguousarray(layer[wy:wy1, wx:wx1, 3])) if wx1 > wx and wy1 > wy \
+            else (0, 0, 0, 0)
         if bw == 0:
-            return out
-        h, w = layer.shape[:2]         # one empty pixel round it: the bilinear edge fades to nothing
+            return out, (0, 0, 0, 0)
+        bx, by = bx + wx, by + wy      # one empty pixel round it: the bilinear edge fades to nothing
         x0, y0 = max(bx - 1, 0), max(by - 1, 0)
         x1, y1 = min(bx + bw + 1, w), min(by + bh + 1, h)
         got = self.draw(layer[y0:y1, x0:x1], moved, origin=(x0, y0), step=step)
-        if got is not None:
-            gx, gy, rgba = got
-            out[gy:gy + rgba.shape[0], gx:gx + rgba.shape[1]] = rgba
-        return out
+        if got is None:
+            return out, (0, 0, 0, 0)
+        gx, gy, rgba = got
+        out[gy:gy + rgba.shape[0], gx:gx + rgba.shape[1]] = rgba
+        return out, (gx, gy, gx + rgba.shape[1], gy + rgba.shape[0])
 
     def draw(self, cell: np.ndarray, moved: Callable[[np.ndarray], np.ndarray], *,
              origin: tuple[int, int] = (0, 0), step: float = STEP) -> tuple[int, int, np.ndarray] | None:
