@@ -32,9 +32,12 @@ RANGES: dict[str, dict[str, tuple]] = {
         "spacing": (0.25, 100.0),     # px; streak_discs never spaces discs closer than 0.25
         "secondary": (0, 16),         # each one is a whole extra sweep of discs
         "jitter": (0.0, 100.0),       # px
+        "fade_in": (0.0, 1000.0),     # frames
+        "fade_out": (0.0, 1000.0),    # frames
     },
     "ghost": {
         "interval": (1 / 64, 1000.0),  # frames; ghost_times never spaces lines closer than 1/64
+        "spacing_px": (0.0, 1000.0),  # px; 0 = by interval; ghost_times_along draws at most 512 lines
         "thickness": (0.0, 64.0),     # px
         "opacity": _UNIT,
         "decay": _UNIT,

@@ -15,10 +15,13 @@ streak:                       # streak lines along selected smooth sections (pap
   spacing: 1.0                # px; distance between successive disc centres along the section
   secondary: 0                # count of sketchy secondary streaks drawn beside each streak
   jitter: 0.0                 # px; spatio-temporal offset amplitude of the secondary streaks
+  fade_in: 3.0                # frames; a new streak's opacity rises from 0 over this many frames (0: at once)
+  fade_out: 8.0               # frames; after its section ends a streak keeps its last curve and fades and shortens to nothing over this many frames (0: it vanishes at once)
 
 ghost:                        # ghosting lines: copies of the trailing edge along the streak
   enabled: true               # true/false; draw ghosting lines at all
   interval: 6.0               # frames between successive ghosting lines (fractions allowed; <= 1 = dense, motion blur)
+  spacing_px: 0.0             # px along the feature's path between successive ghosting lines, at any speed; 0: by `interval` instead
   thickness: 1.5              # px; stroke width of a ghosting line
   opacity: 0.5                # 0..1; opacity of the newest ghosting line
   decay: 0.8                  # fraction 0..1 a line's opacity fades by over streak.duration frames of age

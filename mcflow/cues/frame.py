@@ -16,8 +16,10 @@ from .streaks import (
     echo_lines,
     ghost_lines,
     ghost_times,
+    ghost_times_along,
     moving_along,
     streak_discs,
+    streak_fade,
     streak_window,
 )
 from .trails import feature_edge
@@ -88,6 +90,39 @@ def _edge_at(ft: FeatureTrack, tau: float, spacing: float):
     return feature_edge(sub, 1, spacing=spacing)
 
 
+def followed_until(sec, ft: FeatureTrack, t: int) -> int:
+    """The last frame, up to ``t`` and the section's end, at which the feature's motion still
+    follows ``sec`` at its head (:func:`mcflow.cues.streaks.moving_along`): a section that ends a
+    frame or two after a bounce would otherwise draw its streak ahead of the feature; it ends
+    (and fades) at its last frame before the turn instead."""
+    last = len(ft) - 1
+    k = min(int(t), int(sec.t1))
+    while k > sec.t0:
+        v = ft.centroid_at(min(k, last)) - ft.centroid_at(min(max(k - 1, 0), last))
+        if moving_along(sec, k, v):
+            return k
+        k -= 1
+    return k
+
+
+def _ghosts(ft: FeatureTrack, t: int, spans: list, gh):
+    """``(tau, edge, weight)`` of a feature's ghosting lines at frame ``t``: at ``gh.interval``
+    frames apart, or ``gh.spacing_px`` px apart along its path, over its streaks' ``spans``
+    ``[(from, to, fade)]``; a line takes the largest fade of the spans it lies in."""
+    last = len(ft) - 1
+    start = min(s[0] for s in spans)
+    if gh.spacing_px > 0:
+        frames = np.arange(max(int(np.floor(start)), 0), min(int(np.ceil(t)), last) + 1)
+        path = np.array([ft.centroid_at(int(k)) for k in frames]).reshape(-1, 2)
+        taus = ghost_times_along(path, frames, t, start, gh.spacing_px)
+    else:
+        taus = ghost_times(t, start, gh.interval)
+    for tau in taus:
+        weight = max((f for lo, hi, f in spans if lo <= tau <= hi), default=0.0)
+        if tau <= last and weight > 0:
+            yield tau, edge_at(ft, tau), weight
+
+
 def _deformed(contour: np.ndarray, warp) -> np.ndarray:
     """A feature's outline (frame pixels) as its deformation ``warp`` moves it (None: as it is)."""
     return contour if warp is None else np.asarray(warp(np.asarray(contour, np.float64)), np.float32)
@@ -127,23 +162,27 @@ def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: floa
     to_image = np.linalg.inv(np.asarray(tracks.homographies[t_img], np.float64))
     st, gh, ec = style.streak, style.ghost, style.echo
     discs: dict[str, list] = {}
-    start: dict[str, float] = {}
+    spans: dict[str, list] = {}   # feature -> [(from, to, fade)]: the streaks' spans, for its ghosting lines
     # each feature's centroid at t - 1 and t (compensated): the motion its cues must trail
     moved = {name: np.stack([ft.centroid_at(min(max(t - 1, 0), len(ft) - 1)), ft.centroid_at(min(t, len(ft) - 1))])
              for name, ft in tracks.features.items()}
     for i, sec in zip(select.index, select.sections):
-        win = streak_window(sec, t, st.duration)
-        if win is None or sec.feature not in tracks.features:
+        if sec.feature not in tracks.features or not sec.t0 < t < sec.t1 + max(st.fade_out, 1.0):
+            continue
+        end = followed_until(sec, tracks.features[sec.feature], t)
+        win = streak_window(sec, t, st.duration, st.fade_out, end)
+        if win is None:
             continue
         pair = moved[sec.feature]
-        if not moving_along(sec, t, pair[1] - pair[0]):
-            continue
-        start[sec.feature] = min(start.get(sec.feature, np.inf), win[0])
-        c, r, a = streak_discs(sec, t, st, to_image, seed=i)
-        # Cues trail the feature: at a sudden turn (a bounce) the head of a section can sit on the
-        # feature's leading side for a frame; the discs there are dropped.
-        keep = _behind(c, apply(to_image, pair))
-        discs.setdefault(sec.feature, []).append((c[keep], r[keep], a[keep]))
+        live = t <= end   # else the streak of an ended section, fading where it was drawn last
+        spans.setdefault(sec.feature, []).append((win[0], win[1], streak_fade(sec, t, st.fade_in, st.fade_out, end)))
+        c, r, a = streak_discs(sec, t, st, to_image, seed=i, end=end)
+        if live:
+            # Cues trail the feature: at a sudden turn (a bounce) the head of a section can sit on
+            # the feature's leading side for a frame; the discs there are dropped.
+            keep = _behind(c, apply(to_image, pair))
+            c, r, a = c[keep], r[keep], a[keep]
+        discs.setdefault(sec.feature, []).append((c, r, a))
     depth = dict(getattr(depth, "codes", depth) or {})
     out = []
     for name, ft in tracks.features.items():
@@ -155,9 +194,8 @@ def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: floa
             step = max(ec.interval, 1)
             ks = [k for k in range(1, ec.count + 1) if t - k * step >= 0 and not ft.lost[min(t - k * step, last)]]
             echo_lines(((k, ft.contour(min(t - k * step, last))) for k in ks), t, ec, to_image, lines)
-        if gh.enabled and name in start:
-            taus = [tau for tau in ghost_times(t, start[name], gh.interval) if tau <= last]
-            ghost_lines(((tau, edge_at(ft, tau)) for tau in taus), t, gh, st.duration, to_image, lines)
+        if gh.enabled and name in spans:
+            ghost_lines(_ghosts(ft, t, spans[name], gh), t, gh, st.duration, to_image, lines)
         parts = discs.get(name, [])
         d = (np.concatenate([p[0] for p in parts]) if parts else np.zeros((0, 2), np.float32),
              np.concatenate([p[1] for p in parts]) if parts else np.zeros(0, np.float32),

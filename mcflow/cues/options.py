@@ -29,13 +29,16 @@ class StreakStyle:
     spacing_px: float    # between successive disc centres
     secondary: int       # sketchy copies beside each streak
     jitter_px: float     # offset amplitude of the copies
+    fade_in: float       # frames: a new streak's opacity rises from 0 over this many
+    fade_out: float      # frames: an ended streak fades and shortens to nothing over this many
 
     @classmethod
     def from_section(cls, s: Mapping) -> StreakStyle:
         return cls(width_px=float(s["width"]), duration=float(s["duration"]), color=_rgb(s["color"]),
                    opacity=float(s["opacity"]), size_decay=float(s["size_decay"]),
                    alpha_decay=float(s["alpha_decay"]), spacing_px=float(s["spacing"]),
-                   secondary=int(s["secondary"]), jitter_px=float(s["jitter"]))
+                   secondary=int(s["secondary"]), jitter_px=float(s["jitter"]),
+                   fade_in=float(s["fade_in"]), fade_out=float(s["fade_out"]))
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,7 @@ class GhostStyle:
 
     enabled: bool
     interval: float      # frames between successive lines (fractions: dense, motion blur)
+    spacing_px: float    # px along the feature's path between successive lines; 0: by `interval`
     thickness_px: float  # stroke width
     opacity: float       # of the newest line
     decay: float         # fraction a line fades by over the streak's duration of age
@@ -52,7 +56,7 @@ class GhostStyle:
 
     @classmethod
     def from_section(cls, s: Mapping) -> GhostStyle:
-        return cls(enabled=bool(s["enabled"]), interval=float(s["interval"]),
+        return cls(enabled=bool(s["enabled"]), interval=float(s["interval"]), spacing_px=float(s["spacing_px"]),
                    thickness_px=float(s["thickness"]), opacity=float(s["opacity"]), decay=float(s["decay"]),
                    speed_threshold=float(s["speed_threshold"]), color=_rgb(s["color"]))
 

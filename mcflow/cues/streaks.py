@@ -20,16 +20,36 @@ from .options import EchoStyle, GhostStyle, StreakStyle
 _GHOST_SPACING = 3.0   # px between ghosting-line vertices along the trailing edge
 
 
-def streak_window(section: SmoothSection, t: int, duration: float) -> tuple[float, float] | None:
+def streak_window(section: SmoothSection, t: float, duration: float,
+                  fade_out: float = 0.0, end: float | None = None) -> tuple[float, float] | None:
     """The frames a streak of ``section`` spans at frame ``t``: ``(max(g'(0), t - Delta), t)``.
 
     The section's curve exists only over its duration ``[g'(0), g'(1)]`` (Sec. 4.1), so its streak
-    is drawn only then: None before the section starts, at its first frame, and after it ends
-    (a ball bouncing back up through its falling streak would otherwise fly into it).
+    is drawn only then (None before the section starts and at its first frame), and for
+    ``fade_out`` frames after it ends: as a stroke ends, the streak keeps its last curve, its
+    head at ``g'(1)``, and shortens from the tail until it is gone at ``g'(1) + fade_out``.
+    ``end``, where given, is taken for ``g'(1)``: the last frame the streak follows the feature.
     """
-    if not section.t0 < t <= section.t1:
-        return None
-    return max(float(section.t0), t - float(duration)), float(t)
+    t0, t1 = float(section.t0), float(section.t1 if end is None else end)
+    if t0 < t <= t1:
+        return max(t0, t - float(duration)), float(t)
+    if t1 < t < t1 + fade_out and t1 > t0:
+        lo = max(t0, t1 - float(duration))
+        return lo + (t1 - lo) * (t - t1) / fade_out, t1
+    return None
+
+
+def streak_fade(section: SmoothSection, t: float, fade_in: float, fade_out: float,
+                end: float | None = None) -> float:
+    """What a streak's opacity is multiplied by at frame ``t``: rising from 0 to 1 over the first
+    ``fade_in`` frames of its section, falling from 1 to 0 over the ``fade_out`` frames after it
+    ends (:func:`streak_window`, ``end`` as there); 1 between, 0 outside."""
+    t0, t1 = float(section.t0), float(section.t1 if end is None else end)
+    if t <= t0:
+        return 0.0
+    if t > t1:
+        return max(0.0, 1.0 - (t - t1) / fade_out) if fade_out > 0 else 0.0
+    return min(1.0, (t - t0) / fade_in) if fade_in > 0 else 1.0
 
 
 def moving_along(section: SmoothSection, t: int, velocity: np.ndarray) -> bool:
@@ -41,12 +61,13 @@ def moving_along(section: SmoothSection, t: int, velocity: np.ndarray) -> bool:
 
 
 def streak_discs(section: SmoothSection, t: int, style: StreakStyle, to_image: np.ndarray, *,
-                 seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                 seed: int = 0, end: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The discs of one section's streak (and its secondary streaks) at frame ``t``.
 
     The disc is swept backward in time from ``G(g(t))`` to ``G(g(max(g'(0), t - Delta)))``
     every ``spacing_px``; a disc laid down ``a`` frames ago (``a = t - g'(s)``) has diameter
-    ``width_px (1 - size_decay a / Delta)`` and opacity ``opacity (1 - alpha_decay a / Delta)``.
+    ``width_px (1 - size_decay a / Delta)`` and opacity ``opacity (1 - alpha_decay a / Delta)``,
+    times the streak's fade in or out (:func:`streak_fade`).
     ``secondary`` fainter, thinner copies are offset by up to ``jitter_px`` across the section
     and up to ``jitter_px / 2`` frames in time, with a slow wobble (deterministic from ``seed``):
     the sketchy or turbulent look.
@@ -58,6 +79,7 @@ def streak_discs(section: SmoothSection, t: int, style: StreakStyle, to_image: n
     style : the ``streak`` style section resolved at ``t``.
     to_image : (3, 3) compensated -> frame-t pixels.
     seed : varies the secondary streaks between sections.
+    end : the frame the streak ends at, if before the section's last (:func:`streak_window`).
 
     Returns
     -------
@@ -65,26 +87,27 @@ def streak_discs(section: SmoothSection, t: int, style: StreakStyle, to_image: n
     tail first, so the head is drawn on top.
     """
     duration = max(style.duration, 1.0)
-    parts = [_sweep(section, t, duration, style, to_image)]
+    parts = [_sweep(section, t, duration, style, to_image, end=end)]
     if style.secondary > 0:
         rng = np.random.default_rng([int(seed) & 0x7FFFFFFF, 17])  # the same offsets every frame
         jitter = style.jitter_px
         for _ in range(style.secondary):
             off, dt = rng.uniform(-1.0, 1.0, 2)
             freq, phase = rng.uniform(0.5, 2.0), rng.uniform(0.0, 2 * np.pi)
-            parts.insert(0, _sweep(section, t + 0.5 * jitter * dt, duration, style, to_image,
-                                   offset=jitter * off, wobble=0.5 * jitter, weight=0.6, freq=freq, phase=phase))
+            parts.insert(0, _sweep(section, t + 0.5 * jitter * dt, duration, style, to_image, offset=jitter * off,
+                                   wobble=0.5 * jitter, weight=0.6, freq=freq, phase=phase, end=end))
     return tuple(np.concatenate([p[k] for p in parts]) for k in range(3))
 
 
 def _sweep(section, t, duration: float, style: StreakStyle, to_image, *, offset: float = 0.0,
-           wobble: float = 0.0, weight: float = 1.0, freq: float = 0.0, phase: float = 0.0):
+           wobble: float = 0.0, weight: float = 1.0, freq: float = 0.0, phase: float = 0.0, end=None):
     """One sweep of the streak's disc: the main streak, or a secondary copy ``offset`` px across
     the section with a ``wobble`` px sine of ``freq`` cycles per section and ``weight`` times the
     diameter and opacity."""
     empty = (np.zeros((0, 2), np.float32), np.zeros(0, np.float32), np.zeros((0, 4), np.float32))
-    win = streak_window(section, t, duration)
-    if win is None or style.opacity <= 0 or style.width_px <= 0:
+    win = streak_window(section, t, duration, style.fade_out, end)
+    fade = streak_fade(section, t, style.fade_in, style.fade_out, end)
+    if win is None or style.opacity <= 0 or style.width_px <= 0 or fade <= 0:
         return empty
     s_lo, s_hi = (float(v) for v in section.g(np.array(win)))
     span = (s_hi - s_lo) * section.length
@@ -101,7 +124,7 @@ def _sweep(section, t, duration: float, style: StreakStyle, to_image, *, offset:
         pts = pts + np.stack([-tang[:, 1], tang[:, 0]], 1) * across[:, None]
     age = np.clip((t - section.g_inv(s)) / duration, 0.0, 1.0)
     radii = 0.5 * weight * style.width_px * (1.0 - style.size_decay * age)   # a radius: half the width
-    alpha = weight * style.opacity * (1.0 - style.alpha_decay * age)
+    alpha = fade * weight * style.opacity * (1.0 - style.alpha_decay * age)
     rgb = np.broadcast_to(np.asarray(style.color, np.float32), (n, 3))
     return (apply(to_image, pts).astype(np.float32), radii.astype(np.float32),
             np.column_stack([rgb, alpha]).astype(np.float32))
@@ -159,9 +182,10 @@ def ghost_lines(edges, t: int, style: GhostStyle, duration: float, to_image: np.
 
     Parameters
     ----------
-    edges : iterable of ``(tau, EdgeSample)``
+    edges : iterable of ``(tau, EdgeSample, weight)``
         The feature's boundary (:func:`mcflow.cues.trails.feature_edge`) at each frame ``tau < t``
-        to ghost, compensated coordinates.
+        to ghost, compensated coordinates, and what the line's opacity is multiplied by (the fade
+        of the streak it ghosts, :func:`streak_fade`).
     t : the frame drawn.
     style : the ``ghost`` section resolved at ``t``; a line ``a = t - tau`` frames old has opacity
         ``opacity (1 - decay a / duration)`` times, per vertex, the edge point's speed relative to
@@ -174,8 +198,8 @@ def ghost_lines(edges, t: int, style: GhostStyle, duration: float, to_image: np.
     duration = max(float(duration), 1.0)
     thr = style.speed_threshold
     rgb = np.asarray(style.color, np.float32)
-    for tau, edge in edges:
-        base = style.opacity * (1.0 - style.decay * min((t - tau) / duration, 1.0))
+    for tau, edge, weight in edges:
+        base = weight * style.opacity * (1.0 - style.decay * min((t - tau) / duration, 1.0))
         speed = np.linalg.norm(edge.motion, axis=1)
         top = float(speed.max()) if len(speed) else 0.0
         if base <= 0 or top <= 1e-9:
@@ -213,3 +237,32 @@ def ghost_times(t: int, start: float, interval: float) -> list[float]:
     interval = max(float(interval), 1.0 / 64)
     kmax = min(int(np.floor((t - start) / interval + 1e-9)), 512)
     return [t - k * interval for k in range(1, kmax + 1)]
+
+
+def ghost_times_along(path: np.ndarray, frames: np.ndarray, t: float, start: float, spacing: float) -> list[float]:
+    """Times before ``t``, not before ``start``, at which the feature has come ``k spacing`` px
+    (k >= 1) along its ``path`` to where it is at ``t``: ghosting lines sampled by distance, so
+    fast motion gets as many lines per px as slow motion. ``path`` (N, 2) are the feature's
+    (compensated) centroids at ``frames`` (N,), increasing, followed linearly between them (as
+    edges are interpolated). At most 512 times; none where it does not move."""
+    frames = np.asarray(frames, np.float64)
+    path = np.asarray(path, np.float64).reshape(-1, 2)
+    if len(frames) < 2 or spacing <= 0 or t <= start:
+        return []
+    lo, hi = max(float(start), float(frames[0])), min(float(t), float(frames[-1]))
+    if hi <= lo:
+        return []
+    inside = (frames > lo) & (frames < hi)
+    at = np.concatenate([[lo], frames[inside], [hi]])
+    pts = np.stack([np.interp(at, frames, path[:, k]) for k in range(2)], 1)
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    back = run[-1] - run                      # px still to go to the place at `hi`, falling with time
+    n = min(int(np.floor(back[0] / spacing + 1e-9)), 512)
+    if n <= 0:
+        return []
+    targets = spacing * np.arange(1, n + 1)
+    # back is non-increasing in time: for each target the last sample still at least that far,
+    # and the step after it, which crosses it (a pause, where back stays put, is never one)
+    i = np.searchsorted(-back, -targets, side="right") - 1
+    frac = (back[i] - targets) / (back[i] - back[i + 1])
+    return [float(v) for v in at[i] + frac * (at[i + 1] - at[i])]

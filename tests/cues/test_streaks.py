@@ -21,8 +21,10 @@ from mcflow.cues.streaks import (
 from .builders import circle_track, line_section, selection, track_set
 
 STREAK = {"width": 6.0, "duration": 10, "color": [1.0, 0.5, 0.0], "opacity": 0.8, "size_decay": 0.5,
-          "alpha_decay": 0.75, "spacing": 1.0, "secondary": 0, "jitter": 0.0}
-GHOST = {"enabled": True, "interval": 2, "thickness": 2.0, "opacity": 0.6, "decay": 0.5, "speed_threshold": 0.5,
+          "alpha_decay": 0.75, "spacing": 1.0, "secondary": 0, "jitter": 0.0,
+          "fade_in": 0.0, "fade_out": 0.0}
+GHOST = {"enabled": True, "interval": 2, "spacing_px": 0.0, "thickness": 2.0, "opacity": 0.6, "decay": 0.5,
+         "speed_threshold": 0.5,
          "color": [1.0, 1.0, 1.0]}
 ECHO = {"enabled": False, "count": 3, "interval": 4, "opacity": 0.5, "decay": 0.5, "thickness": 2.0,
         "color": [1.0, 1.0, 1.0]}

@@ -1,5 +1,6 @@
 """The augmentation pipeline end to end on the demo graph (synthetic bounce, tracked for real):
-streaks and ghosts follow the ball's real path, trail it and are never ahead of it; a style edit
+streaks and ghosts follow the ball's real path, trail it and are never ahead of it (but for the
+streaks of a fall fading after a bounce, on the path travelled); a style edit
 reruns only `render` onward."""
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import pytest
 
 from mcflow.cli import main
 from mcflow.cues.deform import frame_mapping, motions_of
+from mcflow.cues.frame import followed_until
 from mcflow.cues.options import DeformStyle
 from mcflow.engine.run import Runner
 from mcflow.engine.store import Store
@@ -47,6 +49,14 @@ def test_demo_cues_trail_the_ball_on_its_real_path(demo):
     track = runner.value("track")
     motion = motions_of(track, runner.value("collisions"))["ball"]
     deform = DeformStyle.from_section(style["deform"])
+    # after a turn (a bounce, an apex) the streaks before it fade where they were drawn, on the path
+    # already travelled (streak.fade_out frames after each ends): the ball may pass through them
+    fade_out = float(style["streak"]["fade_out"])
+    ft = track.features["ball"]
+
+    def fading(t):
+        return any(sec.t0 < t and (end := followed_until(sec, ft, t)) < t < end + fade_out for sec in sel.sections)
+
     drawn = 0
     for t in range(2, len(layer)):
         a = layer.get(t)[..., 3]
@@ -64,7 +74,7 @@ def test_demo_cues_trail_the_ball_on_its_real_path(demo):
                 # the path already travelled and away from the ball
                 far = np.linalg.norm(p[front] - centre[t], axis=1).min()
                 on = np.min(np.linalg.norm(p[front][:, None, :] - past[None, :-2, :], axis=2), axis=1)
-                assert far >= radius + half and on.max() <= radius + half + 2.0, (t, far, on.max())
+                assert (fading(t) or far >= radius + half) and on.max() <= radius + half + 2.0, (t, far, on.max())
         # on the ball's real path over the streak's duration (within the ball's radius + stroke)
         d = np.min(np.linalg.norm(p[:, None, :] - past[None, :, :], axis=2), axis=1)
         assert np.percentile(d, 99) <= radius + half + 2.0, (t, np.percentile(d, 99))

@@ -32,8 +32,8 @@ def test_required_presets_exist():
 def test_default_covers_the_paper_vocabulary(schema):
     assert set(schema) == SECTIONS
     assert set(schema["streak"]) == {"width", "duration", "color", "opacity", "size_decay",
-                                     "alpha_decay", "spacing", "secondary", "jitter"}
-    assert set(schema["ghost"]) == {"enabled", "interval", "thickness", "opacity", "decay",
+                                     "alpha_decay", "spacing", "secondary", "jitter", "fade_in", "fade_out"}
+    assert set(schema["ghost"]) == {"enabled", "interval", "spacing_px", "thickness", "opacity", "decay",
                                     "speed_threshold", "color"}
     assert set(schema["echo"]) == {"enabled", "count", "interval", "opacity", "decay", "thickness", "color"}
     assert set(schema["select"]) == {"alpha", "beta", "gamma", "delta", "zeta", "w",
