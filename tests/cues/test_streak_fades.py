@@ -120,3 +120,22 @@ def test_no_streak_pops_in_or_out_on_a_bounce(tmp_path):
     assert _worst_change(faded, 15) <= 0.35
     popping = _cue_pixels(tmp_path, sets + ["style.streak.fade_in=0", "style.streak.fade_out=0"])
     assert _worst_change(popping, 15) == 1.0
+
+
+@pytest.mark.parametrize("speed", [3.0, 25.0])
+def test_blur_lays_its_lines_at_most_2_px_apart_at_any_speed(speed):
+    """style: blur is a smear at any speed: its ghosting lines (one per sampled time, each the
+    trailing edge) are at most 2 px apart along the path, never a comb of outlines."""
+    from mcflow.keyframes import resolve
+    from mcflow.presets import load_style
+
+    style = CueStyle.from_style(resolve(load_style("blur"), 10))
+    assert 0 < style.ghost.spacing_px <= 2.0
+    n = 21
+    path = np.stack([20.0 + speed * np.arange(n), np.full(n, 60.0)], 1)
+    tracks = track_set(circle_track(path, 10.0), width=int(40 + speed * n), height=120)
+    sec = line_section(path[0], path[-1], 0, n - 1)
+    [cues] = frame_cues(selection(sec, frames=n), tracks, 15, style)
+    heads = sorted(float(np.median(p[:, 0])) for p in cues.lines.points)   # each line's place along x
+    assert len(heads) >= 10
+    assert np.diff(heads).max() <= 2.0 + 1e-6
