@@ -1,8 +1,16 @@
-"""``mcflow graph``: the DAG as text, SVG or PNG (a layered left-to-right layout)."""
+"""``mcflow graph``: the DAG as text, SVG or PNG.
+
+Pictures are laid out by Graphviz's ``dot`` where it is installed (edges routed round the boxes,
+arrowheads of one size); without it (or with ``MCFLOW_GRAPHVIZ=0``), by a layered left-to-right
+layout of mcflow's own, whose straight edges may cross a box.
+"""
 
 from __future__ import annotations
 
 import html
+import os
+import shutil
+import subprocess
 from pathlib import Path
 
 from .atomic import write_bytes, write_text
@@ -28,6 +36,40 @@ def as_text(graph: Graph) -> str:
         ins = ", ".join(f"{k}={v}" for k, v in n.inputs.items())
         lines.append(f"{name} ({n.op})" + (f" <- {ins}" if ins else ""))
     return "\n".join(lines)
+
+
+def _dot_id(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def as_dot(graph: Graph) -> str:
+    """The DAG in Graphviz's DOT language: one box per node (its name, and its op below), an edge
+    per wired input, left to right in run order."""
+    out = ["digraph mcflow {", "  rankdir=LR; nodesep=0.25; ranksep=0.5;",
+           '  node [shape=box, style="rounded,filled", fillcolor="#eef3fb", color="#333355", '
+           'fontname="Helvetica", fontsize=11, margin="0.15,0.06"];',
+           '  edge [color="#555555", arrowsize=0.7];']
+    for name in graph.order:
+        label = f'<<b>{html.escape(name)}</b><br/><font color="#555555">{html.escape(graph.nodes[name].op)}</font>>'
+        out.append(f"  {_dot_id(name)} [label={label}];")
+    for name in graph.order:
+        for src in graph.nodes[name].inputs.values():
+            out.append(f"  {_dot_id(src)} -> {_dot_id(name)};")
+    out.append("}")
+    return "\n".join(out) + "\n"
+
+
+def dot_picture(graph: Graph, fmt: str) -> bytes | None:
+    """``dot -T<fmt>`` of :func:`as_dot` (``fmt``: ``svg`` or ``png``), or None where Graphviz is
+    not installed, is turned off (``MCFLOW_GRAPHVIZ=0``) or fails."""
+    exe = shutil.which("dot")
+    if exe is None or os.environ.get("MCFLOW_GRAPHVIZ", "") == "0":
+        return None
+    try:
+        done = subprocess.run([exe, f"-T{fmt}"], input=as_dot(graph).encode(), capture_output=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return done.stdout if done.returncode == 0 and done.stdout else None
 
 
 def _layout(graph: Graph) -> tuple[dict[str, tuple[int, int]], int, int]:
@@ -68,6 +110,12 @@ def as_svg(graph: Graph) -> str:
     return "\n".join(out)
 
 
+def arrow_tip(a, b, px: float = 9.0) -> float:
+    """``cv2.arrowedLine``'s ``tipLength`` (a share of the line) for a tip ``px`` long at any length."""
+    length = max(((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2) ** 0.5, 1.0)
+    return min(0.5, px / length)
+
+
 def as_png(graph: Graph, path: Path) -> None:
     import cv2
     import numpy as np
@@ -78,8 +126,8 @@ def as_png(graph: Graph, path: Path) -> None:
         x1, y1 = pos[name]
         for src in graph.nodes[name].inputs.values():
             x0, y0 = pos[src]
-            cv2.arrowedLine(img, (x0 + BOX_W, y0 + BOX_H // 2), (x1, y1 + BOX_H // 2), (85, 85, 85), 1,
-                            cv2.LINE_AA, tipLength=0.04)
+            a, b = (x0 + BOX_W, y0 + BOX_H // 2), (x1, y1 + BOX_H // 2)
+            cv2.arrowedLine(img, a, b, (85, 85, 85), 1, cv2.LINE_AA, tipLength=arrow_tip(a, b))
     for name in graph.order:
         x, y = pos[name]
         cv2.rectangle(img, (x, y), (x + BOX_W, y + BOX_H), (251, 243, 238), -1)
@@ -97,10 +145,14 @@ def as_png(graph: Graph, path: Path) -> None:
 def write_picture(graph: Graph, path: str | Path) -> Path:
     """Write the DAG to ``path``: ``.svg`` or ``.png``."""
     p = Path(path)
-    if p.suffix.lower() == ".svg":
-        write_text(p, as_svg(graph))
-    elif p.suffix.lower() == ".png":
-        as_png(graph, p)
-    else:
+    fmt = p.suffix.lower().lstrip(".")
+    if fmt not in ("svg", "png"):
         raise ValueError(f"{path}: the picture must be .svg or .png")
+    laid_out = dot_picture(graph, fmt)
+    if laid_out is not None:
+        write_bytes(p, laid_out)
+    elif fmt == "svg":
+        write_text(p, as_svg(graph))
+    else:
+        as_png(graph, p)
     return p

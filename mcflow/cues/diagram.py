@@ -6,6 +6,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from ..render.text import halo_text
 from .model import SectionSet, Selection, TrailSet
 
 _SHIFT = 2  # fractional bits for cv2 drawing
@@ -23,8 +24,7 @@ def _palette(i: int) -> tuple[int, int, int]:
 
 
 def _label(img, text):
-    cv2.putText(img, text, (10, 24), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (0, 0, 0), 3, cv2.LINE_AA)
-    cv2.putText(img, text, (10, 24), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 1, cv2.LINE_AA)
+    halo_text(img, text, (10, 24), 0.6)
 
 
 def draw_sections(background: np.ndarray, trails: TrailSet, sections: SectionSet,
@@ -54,8 +54,8 @@ def draw_sections(background: np.ndarray, trails: TrailSet, sections: SectionSet
         _poly(c, sec.curve, (255, 255, 255), 2)
         if k < 30:
             x, y = sec.curve[len(sec.curve) // 2]
-            cv2.putText(c, str(k + 1), (int(x) + 3, int(y) - 3), cv2.FONT_HERSHEY_PLAIN, 0.9, (255, 220, 80), 1,
-                        cv2.LINE_AA)
+            halo_text(c, str(k + 1), (int(x) + 3, int(y) - 3), 0.9, (255, 220, 80), halo=1,
+                      font=cv2.FONT_HERSHEY_PLAIN)
     _label(a, f"trails ({len(trails.trails)})")
     _label(b, f"smooth sections ({len(sections.sections)})")
     _label(c, f"chosen by the H-filter ({len(selection.sections)})")

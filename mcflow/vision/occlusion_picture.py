@@ -7,6 +7,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from ..render.text import halo_text
+
 TILE_WIDTH = 320     # px per tile
 
 
@@ -25,9 +27,7 @@ def _tile(img: np.ndarray, label: str) -> np.ndarray:
     h, w = img.shape[:2]
     out = cv2.resize(img, (TILE_WIDTH, max(1, round(h * TILE_WIDTH / w))), interpolation=cv2.INTER_AREA)
     out = np.ascontiguousarray(out)
-    for colour, width in (((0, 0, 0), 3), ((255, 255, 255), 1)):   # a dark halo, then the text
-        cv2.putText(out, label, (6, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, width, cv2.LINE_AA)
-    return out
+    return halo_text(out, label, (6, 16), 0.45)
 
 
 def occlusion_montage(frames, plates, occlusion, times: list[int]) -> np.ndarray:

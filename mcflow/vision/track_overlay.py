@@ -5,6 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from ..render.text import halo_text
 from .tracks import TrackSet
 
 _COLOURS = [(255, 200, 0), (0, 200, 255), (255, 80, 200), (120, 255, 80), (255, 120, 40), (160, 120, 255)]
@@ -38,7 +39,7 @@ def draw_tracks(frame: np.ndarray, tracks: TrackSet, t: int, depth: dict[str, in
         col = _COLOURS[i % len(_COLOURS)]
         occluded = bool(ft.occluded[t])
         if ft.lost[t]:   # no pose to draw: say so in the corner, under the frame number
-            cv2.putText(out, f"{name} lost", (8, 36 + 16 * i), cv2.FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv2.LINE_AA)
+            halo_text(out, f"{name} lost", (8, 36 + 16 * i), 0.45, col)
             continue
         contour = ft.contour(t, h)
         pts = np.round(contour * 4).astype(np.int32).reshape(-1, 1, 2)
@@ -47,9 +48,8 @@ def draw_tracks(frame: np.ndarray, tracks: TrackSet, t: int, depth: dict[str, in
         cx, cy = int(round(c[0])), int(round(c[1]))
         cv2.drawMarker(out, (cx, cy), col, cv2.MARKER_CROSS, 10, 2, cv2.LINE_AA)
         label = f"{name} d{depth.get(name, '?')} L{ft.confidence[t]:.2f}" + (" occluded" if occluded else "")
-        cv2.putText(out, label, (cx + 8, cy - 8), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 3, cv2.LINE_AA)
-        cv2.putText(out, label, (cx + 8, cy - 8), cv2.FONT_HERSHEY_SIMPLEX, 0.45, col, 1, cv2.LINE_AA)
-    cv2.putText(out, f"t={t}", (8, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
+        halo_text(out, label, (cx + 8, cy - 8), 0.45, col)
+    halo_text(out, f"t={t}", (8, 18), 0.5)
     return out
 
 

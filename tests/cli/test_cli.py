@@ -91,7 +91,7 @@ def test_output_option_export_graph_and_cache(workdir, capsys):
     out = capsys.readouterr().out
     assert "render (render) <- frames=source, select=select, track=track" in out
     assert "track (track) <- frames=source, camera=camera" in out
-    assert (workdir / "g.svg").read_text().startswith("<svg") and (workdir / "g.png").stat().st_size > 500
+    assert "<svg" in (workdir / "g.svg").read_text()[:500] and (workdir / "g.png").stat().st_size > 500
     assert main(["cache"]) == 0
     assert "entries" in capsys.readouterr().out
     assert main(["clean"]) == 0
