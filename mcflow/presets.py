@@ -47,6 +47,7 @@ RANGES: dict[str, dict[str, tuple]] = {
     "echo": {
         "count": (0, 64),             # each echo is a whole outline per frame
         "interval": (1, 1000),        # frames
+        "spacing": (0.0, 100.0),      # feature sizes; 0 = by interval
         "opacity": _UNIT,
         "decay": _UNIT,
         "thickness": (0.0, 64.0),     # px

@@ -32,6 +32,7 @@ echo:                         # futurist echoes: faded copies of the whole featu
   enabled: false              # true/false; draw echoes at all
   count: 3                    # number of echoes behind the feature
   interval: 4                 # frames between successive echoes
+  spacing: 0.0                # feature sizes (the square root of its area) along its path between echoes, at any speed and camera motion; 0: by `interval` instead
   opacity: 0.5                # 0..1; opacity of the nearest echo
   decay: 0.5                  # fraction 0..1 the opacity fades by from nearest to furthest echo
   thickness: 2.0              # px; stroke width of an echo's outline

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..vision.lcat import apply
+from ..vision.lcat import apply, lcat_matrix
 from ..vision.occlusion_buffer import OcclusionSet
 from ..vision.tracks import FeatureTrack
 from .model import Selection
@@ -123,6 +123,36 @@ def _ghosts(ft: FeatureTrack, t: int, spans: list, gh):
             yield tau, edge_at(ft, tau), weight
 
 
+def _echoes(ft: FeatureTrack, t: int, ec):
+    """``(k, contour)`` of a feature's echoes at frame ``t``, k = 1..count: ``ec.interval`` frames
+    apart, or, where ``ec.spacing`` is set, where the feature was ``k ec.spacing`` of its size (the
+    square root of its area) back along its path (none where it has not come that far; between
+    frames its outline is interpolated); frames where it was lost are skipped."""
+    last = len(ft) - 1
+    if ec.spacing > 0:
+        import cv2
+
+        now = min(int(t), last)
+        size = float(np.sqrt(abs(cv2.contourArea(ft.contour(now).astype(np.float32)))))
+        frames = np.arange(0, now + 1)
+        path = np.array([ft.centroid_at(int(k)) for k in frames]).reshape(-1, 2)
+        back = ghost_times_along(path, frames, now, 0.0, ec.spacing * size)[: ec.count] if size > 0 else []
+        return ((k, _contour_at(ft, tau)) for k, tau in enumerate(back, 1)
+                if not (ft.lost[int(np.floor(tau))] or ft.lost[int(np.ceil(tau))]))
+    step = max(ec.interval, 1)
+    ts = [t - k * step for k in range(1, ec.count + 1) if t - k * step >= 0]
+    return ((k, ft.contour(min(u, last))) for k, u in enumerate(ts, 1) if not ft.lost[min(u, last)])
+
+
+def _contour_at(ft: FeatureTrack, tau: float) -> np.ndarray:
+    """The feature's compensated contour at a possibly fractional frame ``tau`` (its LCAT
+    interpolated linearly between frames, as :func:`edge_at` does)."""
+    if float(tau).is_integer():
+        return ft.contour(int(tau))
+    row = np.array([np.interp(tau, np.arange(len(ft), dtype=np.float64), ft.lcat[:, k]) for k in range(4)])
+    return apply(lcat_matrix(*row), ft.contour_ref).astype(np.float32)
+
+
 def _deformed(contour: np.ndarray, warp) -> np.ndarray:
     """A feature's outline (frame pixels) as its deformation ``warp`` moves it (None: as it is)."""
     return contour if warp is None else np.asarray(warp(np.asarray(contour, np.float64)), np.float32)
@@ -191,9 +221,7 @@ def frame_cues(select: Selection, tracks, t: int, style: CueStyle, opacity: floa
         if ft.lost[min(t, last)]:
             continue   # the tracker does not know where it is: nothing is drawn for it
         if ec.enabled:
-            step = max(ec.interval, 1)
-            ks = [k for k in range(1, ec.count + 1) if t - k * step >= 0 and not ft.lost[min(t - k * step, last)]]
-            echo_lines(((k, ft.contour(min(t - k * step, last))) for k in ks), t, ec, to_image, lines)
+            echo_lines(_echoes(ft, t, ec), t, ec, to_image, lines)
         if gh.enabled and name in spans:
             ghost_lines(_ghosts(ft, t, spans[name], gh), t, gh, st.duration, to_image, lines)
         parts = discs.get(name, [])

@@ -68,6 +68,7 @@ class EchoStyle:
     enabled: bool
     count: int
     interval: int        # frames between successive echoes
+    spacing: float       # feature sizes (square root of its area) along its path between echoes; 0: by interval
     opacity: float       # of the nearest echo
     decay: float         # fraction the opacity fades by from nearest to furthest
     thickness_px: float  # stroke width of an outline
@@ -76,6 +77,7 @@ class EchoStyle:
     @classmethod
     def from_section(cls, s: Mapping) -> EchoStyle:
         return cls(enabled=bool(s["enabled"]), count=int(s["count"]), interval=int(s["interval"]),
+                   spacing=float(s["spacing"]),
                    opacity=float(s["opacity"]), decay=float(s["decay"]), thickness_px=float(s["thickness"]),
                    color=_rgb(s["color"]))
 

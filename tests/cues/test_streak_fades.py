@@ -139,3 +139,21 @@ def test_blur_lays_its_lines_at_most_2_px_apart_at_any_speed(speed):
     heads = sorted(float(np.median(p[:, 0])) for p in cues.lines.points)   # each line's place along x
     assert len(heads) >= 10
     assert np.diff(heads).max() <= 2.0 + 1e-6
+
+
+@pytest.mark.parametrize("speed", [2.0, 12.0])
+def test_echoes_by_spacing_sit_a_share_of_the_feature_size_apart_at_any_speed(speed):
+    """echo.spacing: echo k is where the feature was k x spacing of its size (the square root of its
+    area) back along its path (between frames, interpolated): a fast feature's echoes as close as a slow one's."""
+    n = 40
+    path = np.stack([20.0 + speed * np.arange(n), np.full(n, 60.0)], 1)
+    tracks = track_set(circle_track(path, 10.0), width=int(60 + speed * n), height=120)
+    echo = {**ECHO, "enabled": True, "count": 3, "spacing": 0.5}
+    style = CueStyle.from_style({"streak": {**STREAK, "opacity": 0.0}, "ghost": {**GHOST, "enabled": False},
+                                 "echo": echo})
+    [cues] = frame_cues(selection(line_section(path[0], path[-1], 0, n - 1), frames=n), tracks, 35, style)
+    size = np.sqrt(np.pi * 10.0 ** 2) * 0.997          # the 48-gon's area is a little under the circle's
+    centres = sorted((float(p[:, 0].mean()) for p in cues.lines.points), reverse=True)
+    assert len(centres) == 3
+    back = path[35, 0] - np.array(centres)
+    np.testing.assert_allclose(back, 0.5 * size * np.arange(1, 4), atol=0.1)

@@ -26,7 +26,7 @@ STREAK = {"width": 6.0, "duration": 10, "color": [1.0, 0.5, 0.0], "opacity": 0.8
 GHOST = {"enabled": True, "interval": 2, "spacing_px": 0.0, "thickness": 2.0, "opacity": 0.6, "decay": 0.5,
          "speed_threshold": 0.5,
          "color": [1.0, 1.0, 1.0]}
-ECHO = {"enabled": False, "count": 3, "interval": 4, "opacity": 0.5, "decay": 0.5, "thickness": 2.0,
+ECHO = {"enabled": False, "count": 3, "interval": 4, "spacing": 0.0, "opacity": 0.5, "decay": 0.5, "thickness": 2.0,
         "color": [1.0, 1.0, 1.0]}
 I3 = np.eye(3)
 

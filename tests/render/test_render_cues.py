@@ -21,7 +21,7 @@ from tests.cues.builders import circle_track, line_section, selection, track_set
 STREAK = {"width": 8.0, "duration": 32, "color": [1.0, 1.0, 1.0], "opacity": 0.8, "size_decay": 0.0,
           "alpha_decay": 0.5, "spacing": 0.5, "secondary": 0, "jitter": 0.0,
           "fade_in": 0.0, "fade_out": 0.0}
-OFF = {"enabled": False, "interval": 2, "spacing_px": 0.0, "thickness": 2.0, "opacity": 0.5, "decay": 0.5, "speed_threshold": 0.5,
+OFF = {"enabled": False, "interval": 2, "spacing_px": 0.0, "spacing": 0.0, "thickness": 2.0, "opacity": 0.5, "decay": 0.5, "speed_threshold": 0.5,
        "count": 2, "color": [1.0, 1.0, 1.0]}
 
 

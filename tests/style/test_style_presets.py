@@ -35,7 +35,8 @@ def test_default_covers_the_paper_vocabulary(schema):
                                      "alpha_decay", "spacing", "secondary", "jitter", "fade_in", "fade_out"}
     assert set(schema["ghost"]) == {"enabled", "interval", "spacing_px", "thickness", "opacity", "decay",
                                     "speed_threshold", "color"}
-    assert set(schema["echo"]) == {"enabled", "count", "interval", "opacity", "decay", "thickness", "color"}
+    assert set(schema["echo"]) == {"enabled", "count", "interval", "spacing", "opacity", "decay", "thickness",
+                                   "color"}
     assert set(schema["select"]) == {"alpha", "beta", "gamma", "delta", "zeta", "w",
                                      "lower_bound"}
     assert set(schema["deform"]) == {"squash", "v_min", "v_max", "extent", "drag_mass",
