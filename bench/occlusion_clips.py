@@ -15,7 +15,6 @@ after each occlusion, minus its visible GT mask grown 3 px) is given with and wi
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import tempfile
 import time
@@ -31,23 +30,12 @@ import trackbench as tb  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 
-GRAPH = """mcflow: 1
-style: ghosts
-nodes:
-  source:     {{op: read_video, params: {{path: {frames}, fps: {fps}}}}}
-  camera:     {{op: camera, inputs: {{frames: source}}}}
-  track:      {{op: track, inputs: {{frames: source, camera: camera}},
-               params: {{outlines: {mask}, names: [obj], frame: {frame}}}}}
-  depth:      {{op: depth, inputs: {{track: track}}}}
-  trails:     {{op: trails, inputs: {{track: track}}}}
-  sections:   {{op: sections, inputs: {{trails: trails}}}}
-  select:     {{op: select, inputs: {{sections: sections}}}}
-  background: {{op: background, inputs: {{frames: source, track: track}}}}
-  occlusion:  {{op: occlusion, inputs: {{frames: source, track: track, background: background}}}}
-  render:     {{op: render, inputs: {{frames: source, select: select, track: track, depth: depth, occlusion: occlusion}}}}
-  plain:      {{op: render, inputs: {{frames: source, select: select, track: track, depth: depth}}}}
+NODES = """\
+  background: {op: background, inputs: {frames: source, track: track}}
+  occlusion:  {op: occlusion, inputs: {frames: source, track: track, background: background}}
+  render:     {op: render, inputs: {frames: source, select: select, track: track, depth: depth, occlusion: occlusion}}
+  plain:      {op: render, inputs: {frames: source, select: select, track: track, depth: depth}}
 """
-
 # The soccer ball's occlusions (data README: tree ~3-7, pole ~18-23), bracketed by frames where it is
 # fully visible: the amodal disc is interpolated between them.
 SOCCER_SPANS = ((1, 10), (16, 25))
@@ -79,13 +67,10 @@ def run_clip(clip: Path, cache: str | None = None) -> dict:
     from mcflow.nodes import all_ops
 
     gt = tb.load_clip_gt(clip)
-    meta = json.loads((clip / "meta.json").read_text())
-    fps = meta.get("fps") or 24
-    f0 = tb.outline_frame(gt)
+    text, f0 = tb.clip_graph_text(clip, NODES)
     with tempfile.TemporaryDirectory() as tmp:
-        text = GRAPH.format(frames=json.dumps(str(clip / "frames")), fps=fps,
-                            mask=json.dumps(str(clip / "masks" / f"{f0:05d}.png")), frame=f0)
-        g = spec.parse_graph(text, file="occ.yaml", path=Path(tmp) / "occ.yaml", ops=all_ops())
+        g = spec.parse_graph(text, file="occ.yaml", path=Path(tmp) / "occ.yaml", ops=all_ops(),
+                             overrides=["style=ghosts"])
         runner = Runner(g, Store(Path(cache) / clip.name if cache else Path(tmp) / "cache"))
         t0 = time.perf_counter()
         report = runner.run(["render", "plain"])

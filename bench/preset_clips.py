@@ -15,7 +15,6 @@ frames with cues, and per preset its worst clip; the target is at least 50 % on 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import tempfile
 import time
@@ -31,21 +30,11 @@ import trackbench as tb  # noqa: E402
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 TARGET = 0.5
 
-GRAPH = """mcflow: 1
-nodes:
-  source:     {{op: read_video, params: {{path: {frames}, fps: {fps}}}}}
-  camera:     {{op: camera, inputs: {{frames: source}}}}
-  track:      {{op: track, inputs: {{frames: source, camera: camera}},
-               params: {{outlines: {mask}, names: [obj], frame: {frame}}}}}
-  depth:      {{op: depth, inputs: {{track: track}}}}
-  collisions: {{op: collisions, inputs: {{track: track}}}}
-  trails:     {{op: trails, inputs: {{track: track}}}}
-  sections:   {{op: sections, inputs: {{trails: trails}}}}
-  select:     {{op: select, inputs: {{sections: sections}}}}
-  render:     {{op: render, inputs: {{frames: source, select: select, track: track, depth: depth,
-                                      collisions: collisions}}}}
+NODES = """\
+  collisions: {op: collisions, inputs: {track: track}}
+  render:     {op: render, inputs: {frames: source, select: select, track: track, depth: depth,
+                                    collisions: collisions}}
 """
-
 
 def moving_frames(track, v_min: float) -> np.ndarray:
     """(T,) bool: frames where the feature (not lost) moved more than ``v_min`` px (compensated)
@@ -63,11 +52,7 @@ def run_clip(clip: Path, presets: list[str], min_px: int, cache: str | None, set
     from mcflow.engine.store import Store
     from mcflow.nodes import all_ops
 
-    gt = tb.load_clip_gt(clip)
-    meta = json.loads((clip / "meta.json").read_text())
-    f0 = tb.outline_frame(gt)
-    text = GRAPH.format(frames=json.dumps(str(clip / "frames")), fps=meta.get("fps") or 24,
-                        mask=json.dumps(str(clip / "masks" / f"{f0:05d}.png")), frame=f0)
+    text, f0 = tb.clip_graph_text(clip, NODES)
     out = {"clip": clip.name, "outline_frame": f0, "presets": {}}
     with tempfile.TemporaryDirectory() as tmp:
         store = Store(Path(cache) / clip.name if cache else Path(tmp) / "cache")

@@ -145,6 +145,32 @@ def outline_frame(gt: GroundTruth) -> int:
     return 0
 
 
+CLIP_ANALYSIS = """mcflow: 1
+nodes:
+  source:     {{op: read_video, params: {{path: {frames}, fps: {fps}}}}}
+  camera:     {{op: camera, inputs: {{frames: source}}}}
+  track:      {{op: track, inputs: {{frames: source, camera: camera}},
+               params: {{outlines: {mask}, names: [obj], frame: {frame}}}}}
+  depth:      {{op: depth, inputs: {{track: track}}}}
+  trails:     {{op: trails, inputs: {{track: track}}}}
+  sections:   {{op: sections, inputs: {{trails: trails}}}}
+  select:     {{op: select, inputs: {{sections: sections}}}}
+"""
+
+
+def clip_graph_text(clip: Path, nodes: str) -> tuple[str, int]:
+    """(graph YAML, outline frame): a real clip of ../shared/data tracked from its GT mask at the first
+    fully visible frame (:func:`outline_frame`), its analysis up to the H-filter (``source``,
+    ``camera``, ``track``, ``depth``, ``trails``, ``sections``, ``select``), then ``nodes``: more
+    node lines, indented as under ``nodes:``."""
+    gt = load_clip_gt(clip)
+    fps = json.loads((clip / "meta.json").read_text()).get("fps") or 24
+    f0 = outline_frame(gt)
+    head = CLIP_ANALYSIS.format(frames=json.dumps(str(clip / "frames")), fps=fps,
+                                mask=json.dumps(str(clip / "masks" / f"{f0:05d}.png")), frame=f0)
+    return head + nodes, f0
+
+
 def scene_gt(scene, name: str) -> GroundTruth:
     """GT of one feature of a synthetic scene: amodal centres, visible-part masks and boxes."""
     tr = scene.truth
