@@ -14,6 +14,7 @@ feature in fast motion), the same frame for every preset. Stills are written as 
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -105,7 +106,8 @@ def main() -> int:
             if not line.startswith("#"):
                 break
             head.append(line.lstrip("# ").strip())
-        first = " ".join(head).split(":", 1)[-1].strip()   # the preset's own description
+        about = " ".join(head).split(":", 1)[-1].strip()   # the preset's own description: its first sentence
+        first = re.split(r"\.\s+(?=[A-Z])", about, maxsplit=1)[0].rstrip(".") + "."   # not at "Fig. 4"
         cells = " | ".join(f"![{name} on {c}](gallery/{c}-{name}.jpg)" for c in clips)
         lines.append(f"| **{name}**<br>{first} | {cells} |")
     (REPO / "docs" / "gallery.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
