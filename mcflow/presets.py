@@ -62,6 +62,10 @@ RANGES: dict[str, dict[str, tuple]] = {
         "w": (1.0, 200.0),            # px; the overlap lattice cuts each disc into max(8, w) lines
         "lower_bound": (-1e6, 1e6),
     },
+    "smear": {                        # read by the cell compositor
+        "frames": (0.0, 16.0),        # frames of the path the cell is averaged over
+        "samples": (1, 64),           # copies of the cell, each a warp of its box
+    },
     "deform": {                       # read by the cell compositor's warp meshes (Sec. 4.2)
         "squash": (0.0, 10.0),
         "v_min": (0.0, 1000.0),       # px/frame

@@ -47,6 +47,11 @@ select:                       # weights of Eq. (3), choosing which smooth sectio
   w: 12.0                     # px; width the streaks are drawn with when measuring overlap omega (larger = sparser streaks)
   lower_bound: 1.0            # stop adding streaks once the gain of Eq. (3) falls below this
 
+smear:                        # accumulated motion blur of the feature itself: its cell averaged along its recent path (cell compositor)
+  enabled: false              # true/false; smear each feature's cell (with deform mode none)
+  frames: 1.0                 # frames; how far back along its path the cell is averaged (the shutter)
+  samples: 8                  # copies of the cell averaged over that time (more: smoother, slower)
+
 deform:                       # deformation cues (paper Sec. 4.2)
   mode: none                  # none | squash | drag | inertia
   squash: 0.5                 # K of Eq. (6-7); k eases from 1 at v_min up to 1 + K at v_max

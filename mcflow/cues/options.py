@@ -121,6 +121,19 @@ class SelectStyle:
 
 
 @dataclass(frozen=True)
+class SmearStyle:
+    """``smear``: the feature's own motion blur, its cell averaged along its recent path."""
+
+    enabled: bool
+    frames: float        # how far back the cell is averaged (the shutter)
+    samples: int         # copies averaged over that time
+
+    @classmethod
+    def from_section(cls, s: Mapping) -> SmearStyle:
+        return cls(enabled=bool(s["enabled"]), frames=float(s["frames"]), samples=int(s["samples"]))
+
+
+@dataclass(frozen=True)
 class DeformStyle:
     """``deform``: deformation cues (paper Sec. 4.2), drawn by the cell compositor on warp meshes."""
 

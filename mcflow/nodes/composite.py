@@ -27,7 +27,7 @@ def _shader_files() -> list:
     return program_files("warp_mesh")
 
 
-@node(per_frame=True, style={"deform": {}}, gl=True, files=_shader_files)
+@node(per_frame=True, style={"deform": {}, "smear": {}}, gl=True, files=_shader_files)
 def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: Tracks = None,
               depth: DepthCodes = None, occlusion: Occlusion = None, collisions: Collisions = None, *,
               mode: Literal["over", "cells"] = "over", style: Style) -> Any:
@@ -35,14 +35,21 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
     does: its `background` plate, each tracked feature cut out as a cell and put back furthest first
     (`depth`), deformed as the style's `deform` says (squash and stretch, squashing against the plane
     at the `collisions`; drag; inertia), the cue layer, then what stood in front of the features
-    (`occlusion`) on top, never warped."""
-    from ..cues.options import DeformStyle
+    (`occlusion`) on top, never warped; with the style's `smear`, each cell is its own motion blur
+    instead (averaged along its recent path)."""
+    from ..cues.options import DeformStyle, SmearStyle
     from ..render.composite import over
 
     if layer.shape[:2] != frames.shape[:2]:
         raise ValueError(f"layer is {layer.shape[1]}x{layer.shape[0]} but the frame is "
                          f"{frames.shape[1]}x{frames.shape[0]}")
     deform = DeformStyle.from_section(style["deform"])
+    smear = SmearStyle.from_section(style["smear"])
+    if smear.enabled and deform.mode != "none" and t == 0:
+        from ..log import warn
+
+        warn(f"composite: smear is not drawn on a deformed feature (deform mode {deform.mode!r}): set one of them")
+    smear_on = smear.enabled and deform.mode == "none"
     if mode == "over":
         if deform.mode != "none" and t == 0:
             from ..log import warn
@@ -59,16 +66,23 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
     if plate.shape != frames.shape:
         raise ValueError(f"the background is {plate.shape[1]}x{plate.shape[0]} but the frame is "
                          f"{frames.shape[1]}x{frames.shape[0]}")
-    # a deformed cell carries what stands in front of it as a hole, so there the occluding pixels
+    # a deformed or smeared cell carries what stands in front of it as a hole, so there the occluding pixels
     # must be the static world's (undeformed, a wrong one is pasted back where it was: no change)
+    moves = deform.mode != "none" or smear_on
     cells = cut_cells(frames, track, t, depth=depth, occlusion=occlusion, margin=getattr(background, "margin", 0),
-                      plate=plate if deform.mode != "none" else None)
+                      plate=plate if moves else None)
     warp = in_front = None
-    if deform.mode != "none":
+    h, w = frames.shape[:2]
+    if smear_on:
+        def warp(cell):
+            from ..render.cells import smeared
+
+            ft = track.features[cell.feature]
+            return smeared(cell, ft, t, ft.contour(t, cell.to_reference), smear.frames, smear.samples, (w, h))
+    elif deform.mode != "none":
         from ..cues.deform import frame_mapping, motions_of
         from ..render.warp import shared_mesh
 
-        h, w = frames.shape[:2]
         mesh, motions = shared_mesh(w, h), motions_of(track, collisions)
 
         def warp(cell):
@@ -77,24 +91,23 @@ def composite(t, frames: Frame, layer: Frame, background: Frames = None, track: 
             ft = track.features[cell.feature]
             moved = frame_mapping(ft, cell.to_reference, t, motions[cell.feature], deform)
             return deformed(cell, ft.contour(t, cell.to_reference), moved, mesh)
+    if moves and occlusion is not None:
+        def in_front(cell, covered):
+            """The occlusion buffer, followed on by colour where the warped cell now reaches or
+            its own cell did, over what never moved, where the frame shows the static world (a
+            wrong template on the feature's own blur would paste the undeformed feature back),
+            with the occluders' own edges."""
+            from ..render.cells import FRONT_TOLERANCE
+            from ..vision.occluders import colour_distance, extend
 
-        if occlusion is not None:
-            def in_front(cell, covered):
-                """The occlusion buffer, followed on by colour where the warped cell now reaches or
-                its own cell did, over what never moved, where the frame shows the static world (a
-                wrong template on the feature's own blur would paste the undeformed feature back),
-                with the occluders' own edges."""
-                from ..render.cells import FRONT_TOLERANCE
-                from ..vision.occluders import colour_distance, extend
-
-                held = occlusion.buffer.get(cell.feature)
-                if held is None or t >= len(held) or held[t].empty:
-                    return None
-                mask = held[t].full((w, h))
-                # followed on only over what nothing was ever seen to cross (a frame pixel near the
-                # plate where a feature passed is the faint fringe of its blur, not an occluder)
-                more = extend(mask, frames, plate, covered, seen=occlusion.ever_moved(t, track.homographies))
-                core = (mask | more) & (colour_distance(frames, plate) <= FRONT_TOLERANCE)
-                return _with_edges(core) & covered
+            held = occlusion.buffer.get(cell.feature)
+            if held is None or t >= len(held) or held[t].empty:
+                return None
+            mask = held[t].full((w, h))
+            # followed on only over what nothing was ever seen to cross (a frame pixel near the
+            # plate where a feature passed is the faint fringe of its blur, not an occluder)
+            more = extend(mask, frames, plate, covered, seen=occlusion.ever_moved(t, track.homographies))
+            core = (mask | more) & (colour_distance(frames, plate) <= FRONT_TOLERANCE)
+            return _with_edges(core) & covered
 
     return composite_cells(plate, cells, layer, frames, warp=warp, in_front=in_front)

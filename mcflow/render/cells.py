@@ -222,3 +222,48 @@ def composite_cells(plate: np.ndarray, cells: list[Cell], layer: np.ndarray | No
         if more is not None:
             out[more] = src[more]
     return out
+
+
+def smeared(cell: Cell, ft, t: int, contour: np.ndarray, frames: float, samples: int,
+            size: tuple[int, int]) -> tuple[int, int, np.ndarray] | None:
+    """A cell as its feature's own motion blur draws it, for :func:`composite_cells`' ``warp``:
+    the cell (its tracked ``contour`` alone, :func:`outline_only`) averaged over ``samples`` places
+    along the feature's path over the last ``frames`` frames, each the cell carried by the
+    feature's motion from ``t`` to that time (its LCAT, interpolated between frames, through the
+    camera), premultiplied. ``(x0, y0, rgba)`` over its box of the frame (``size`` = (W, H)), or
+    None where it lands outside. Times where the feature was lost, or before the clip, are left out."""
+    own = outline_only(cell, contour).astype(np.float32)
+    h, w = own.shape[:2]
+    from ..vision.lcat import lcat_matrix
+
+    ts = [t - frames * j / max(samples - 1, 1) for j in range(samples)] if samples > 1 and frames > 0 else [t]
+    frames_of = np.arange(len(ft), dtype=np.float64)
+    back = np.linalg.inv(cell.lcat)
+    to_image = np.linalg.inv(cell.to_reference)
+    shift = np.array([[1.0, 0.0, cell.x0], [0.0, 1.0, cell.y0], [0.0, 0.0, 1.0]])
+    maps = []
+    for tau in ts:
+        if tau < 0 or ft.lost[int(np.floor(tau))] or ft.lost[int(np.ceil(tau))]:
+            continue
+        row = [np.interp(tau, frames_of, ft.lcat[:, k]) for k in range(4)]
+        # cell pixels -> frame pixels at t -> compensated -> outline frame -> compensated at tau -> frame t
+        maps.append(to_image @ lcat_matrix(*row) @ back @ cell.to_reference @ shift)
+    if not maps:
+        return None
+    if len(maps) == 1 and np.allclose(maps[0], shift, atol=1e-9):   # no motion to average: the cell as it is
+        return cell.x0, cell.y0, np.clip(np.rint(own), 0, 255).astype(np.uint8)
+    corners = np.array([[-0.5, -0.5, 1.0], [w - 0.5, -0.5, 1.0], [-0.5, h - 0.5, 1.0], [w - 0.5, h - 0.5, 1.0]])
+    placed = np.concatenate([(m @ corners.T).T for m in maps])
+    placed = placed[:, :2] / placed[:, 2:]
+    fw, fh = size
+    x0, y0 = max(int(np.floor(placed[:, 0].min())), 0), max(int(np.floor(placed[:, 1].min())), 0)
+    x1, y1 = min(int(np.ceil(placed[:, 0].max())) + 1, fw), min(int(np.ceil(placed[:, 1].max())) + 1, fh)
+    if x1 <= x0 or y1 <= y0:
+        return None
+    acc = np.zeros((y1 - y0, x1 - x0, 4), np.float32)
+    origin = np.array([[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]])
+    for m in maps:
+        acc += cv2.warpPerspective(own, origin @ m, (x1 - x0, y1 - y0), flags=cv2.INTER_LINEAR,
+                                   borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+    acc /= len(maps)
+    return x0, y0, np.clip(np.rint(acc), 0, 255).astype(np.uint8)

@@ -10,7 +10,7 @@ from mcflow.presets import load_style, preset_names
 from mcflow.style import StyleError, is_time_varying, resolve, validate
 
 REQUIRED = {"default", "streaks", "ghosts", "blur", "echoes", "squash", "drag", "sketchy", "decays"}
-SECTIONS = {"streak", "ghost", "echo", "select", "deform"}
+SECTIONS = {"streak", "ghost", "echo", "select", "smear", "deform"}
 
 
 @pytest.fixture(scope="module")
