@@ -5,8 +5,13 @@ Each clip of ``../shared/data`` is tracked once from the GT mask at its first fu
 ``render`` runs once per preset in ``styles/`` (``--set style=NAME``: only render recomputes). A
 frame is *moving* where the feature's camera-compensated centroid moved more than the preset's
 ``deform.v_min`` px since the frame before; it *has cues* where the cue layer has at least
-``--min-px`` pixels with alpha > 0. The table gives, per clip and preset, the share of moving
-frames with cues, and per preset its worst clip; the target is at least 50 % on every clip.
+``--min-px`` pixels with alpha > 0. A preset whose cue is the feature itself (``smear``: its cell
+blurred by the cell compositor, nothing in the cue layer) is measured on the composite instead: a
+frame has cues where at least ``--min-px`` pixels differ by more than :data:`VISIBLE` levels from
+the same composite with no motion to average (``smear.frames=0``: the feature's cell put back as it
+is). The table gives,
+per clip and preset, the share of moving frames with cues, and per preset its worst clip; the target
+is at least 50 % on every clip.
 
     python bench/preset_clips.py [--clips a,b] [--presets a,b] [--min-px 20] [--cache DIR] [--set NAME=VALUE]
         [--out bench/results/preset_clips.json]
@@ -29,12 +34,19 @@ import trackbench as tb  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 TARGET = 0.5
+VISIBLE = 8   # levels a composited pixel must differ by to count as a visible cue
 
 NODES = """\
   collisions: {op: collisions, inputs: {track: track}}
   render:     {op: render, inputs: {frames: source, select: select, track: track, depth: depth,
                                     collisions: collisions}}
 """
+CELLS = NODES + """\
+  background: {op: background, inputs: {frames: source, track: track}}
+  composite:  {op: composite, inputs: {frames: source, layer: render, background: background, track: track,
+                                       depth: depth, collisions: collisions}, params: {mode: cells}}
+"""
+
 
 def moving_frames(track, v_min: float) -> np.ndarray:
     """(T,) bool: frames where the feature (not lost) moved more than ``v_min`` px (compensated)
@@ -53,21 +65,35 @@ def run_clip(clip: Path, presets: list[str], min_px: int, cache: str | None, set
     from mcflow.nodes import all_ops
 
     text, f0 = tb.clip_graph_text(clip, NODES)
+    cells, _ = tb.clip_graph_text(clip, CELLS)
     out = {"clip": clip.name, "outline_frame": f0, "presets": {}}
     with tempfile.TemporaryDirectory() as tmp:
         store = Store(Path(cache) / clip.name if cache else Path(tmp) / "cache")
         for name in presets:
             g = spec.parse_graph(text, file="clip.yaml", path=Path(tmp) / "clip.yaml", ops=all_ops(),
                                  overrides=[f"style={name}", *sets])
+            on_cells = bool(g.style["smear"]["enabled"])   # the cue is the feature itself: look at the composite
+            if on_cells:
+                g = spec.parse_graph(cells, file="clip.yaml", path=Path(tmp) / "clip.yaml", ops=all_ops(),
+                                     overrides=[f"style={name}", *sets])
             runner = Runner(g, store)
             t0 = time.perf_counter()
-            runner.run(["render"])
+            runner.run(["composite" if on_cells else "render"])
             secs = time.perf_counter() - t0
-            layer = runner.value("render")
             moving = moving_frames(runner.value("track"), float(g.style["deform"]["v_min"]))
-            cued = np.array([int((layer.get(t)[..., 3] > 0).sum()) >= min_px for t in range(len(layer))])
+            if on_cells:
+                still = Runner(spec.parse_graph(cells, file="clip.yaml", path=Path(tmp) / "clip.yaml", ops=all_ops(),
+                                                overrides=[f"style={name}", *sets, "style.smear.frames=0"]), store)
+                still.run(["composite"])
+                comp, base = runner.value("composite"), still.value("composite")
+                lit = [int((np.abs(comp.get(t).astype(np.int16) - base.get(t)).max(axis=2) > VISIBLE).sum())
+                       for t in range(len(comp))]
+            else:
+                layer = runner.value("render")
+                lit = [int((layer.get(t)[..., 3] > 0).sum()) for t in range(len(layer))]
+            cued = np.array(lit) >= min_px
+            out["frames"], out["sections"] = len(cued), len(runner.value("select").sections)
             n = int(moving.sum())
-            out["frames"], out["sections"] = len(layer), len(runner.value("select").sections)
             out["presets"][name] = {"moving": n, "moving_with_cues": int((moving & cued).sum()),
                                     "share": float((moving & cued).sum() / n) if n else None,
                                     "frames_with_cues": int(cued.sum()), "seconds": secs}
