@@ -50,8 +50,35 @@ class FeatureCues:
         return len(self.discs[0]) == 0 and len(self.lines) == 0
 
 
-_EDGES: dict[int, tuple] = {}   # id(track) -> (weakref to it, {(tau, spacing): edge}): see edge_at
-_EDGES_PER_TRACK = 512
+_KEPT: dict[int, tuple] = {}   # id(track) -> (weakref to it, {key: value}): see edge_at, _path
+_KEPT_PER_TRACK = 512
+
+
+def _kept(ft: FeatureTrack) -> dict:
+    """What is kept for one track object while it lives (the same object: the track value is
+    decoded once per process and its arrays are read-only), at most :data:`_KEPT_PER_TRACK` values."""
+    import weakref
+
+    got = _KEPT.get(id(ft))
+    if got is None or got[0]() is not ft:
+        for k in [k for k, (ref, _) in _KEPT.items() if ref() is None]:
+            del _KEPT[k]
+        got = _KEPT[id(ft)] = (weakref.ref(ft), {})
+    return got[1]
+
+
+def _keep(memo: dict, key, value):
+    """Store ``value`` under ``key`` in a track's memo (the oldest entry gives way when it is full)."""
+    if len(memo) >= _KEPT_PER_TRACK:
+        del memo[next(iter(memo))]
+    memo[key] = value
+    return value
+
+
+def _path(ft: FeatureTrack) -> np.ndarray:
+    """(T, 2) the feature's compensated centroid at every frame, worked out once per track."""
+    memo = _kept(ft)
+    return memo["path"] if "path" in memo else _keep(memo, "path", ft.centroid_ref())
 
 
 def edge_at(ft: FeatureTrack, tau: float, spacing: float = 3.0):
@@ -60,30 +87,18 @@ def edge_at(ft: FeatureTrack, tau: float, spacing: float = 3.0):
     required").
 
     A ghosting line drawn at frame ``t`` is drawn again at the frames after it while the streak
-    lasts, so edges are kept per track object for as long as it lives (the same object: the track
-    value is decoded once per process and its arrays are read-only). Treat the result as read-only.
+    lasts, so edges are kept per track object for as long as it lives (:func:`_kept`). Treat the
+    result as read-only.
     """
-    import weakref
-
-    got = _EDGES.get(id(ft))
-    if got is None or got[0]() is not ft:
-        for k in [k for k, (ref, _) in _EDGES.items() if ref() is None]:
-            del _EDGES[k]
-        got = _EDGES[id(ft)] = (weakref.ref(ft), {})
-    memo, key = got[1], (float(tau), float(spacing))
-    if key not in memo:
-        if len(memo) >= _EDGES_PER_TRACK:
-            del memo[next(iter(memo))]
-        memo[key] = _edge_at(ft, tau, spacing)
-    return memo[key]
+    memo, key = _kept(ft), (float(tau), float(spacing))
+    return memo[key] if key in memo else _keep(memo, key, _edge_at(ft, tau, spacing))
 
 
 def _edge_at(ft: FeatureTrack, tau: float, spacing: float):
     if float(tau).is_integer():
         return feature_edge(ft, int(tau), spacing=spacing)
     at = np.clip([tau - 1.0, tau, tau + 1.0], 0.0, len(ft) - 1.0)
-    frames = np.arange(len(ft), dtype=np.float64)
-    rows = np.stack([np.interp(at, frames, ft.lcat[:, k]) for k in range(4)], 1)
+    rows = ft.lcat_at(at)
     lost = np.asarray(ft.lost, bool)
     near = lost[np.floor(at).astype(int)] | lost[np.ceil(at).astype(int)]   # lost on either side
     sub = replace(ft, lcat=rows, confidence=np.ones(3), error=np.zeros(3), occluded=np.zeros(3, bool), lost=near)
@@ -113,8 +128,7 @@ def _ghosts(ft: FeatureTrack, t: int, spans: list, gh):
     start = min(s[0] for s in spans)
     if gh.spacing_px > 0:
         frames = np.arange(max(int(np.floor(start)), 0), min(int(np.ceil(t)), last) + 1)
-        path = np.array([ft.centroid_at(int(k)) for k in frames]).reshape(-1, 2)
-        taus = ghost_times_along(path, frames, t, start, gh.spacing_px)
+        taus = ghost_times_along(_path(ft)[frames], frames, t, start, gh.spacing_px)
     else:
         taus = ghost_times(t, start, gh.interval)
     for tau in taus:
@@ -135,8 +149,7 @@ def _echoes(ft: FeatureTrack, t: int, ec):
         now = min(int(t), last)
         size = float(np.sqrt(abs(cv2.contourArea(ft.contour(now).astype(np.float32)))))
         frames = np.arange(0, now + 1)
-        path = np.array([ft.centroid_at(int(k)) for k in frames]).reshape(-1, 2)
-        back = ghost_times_along(path, frames, now, 0.0, ec.spacing * size)[: ec.count] if size > 0 else []
+        back = ghost_times_along(_path(ft)[frames], frames, now, 0.0, ec.spacing * size)[: ec.count] if size > 0 else []
         return ((k, _contour_at(ft, tau)) for k, tau in enumerate(back, 1)
                 if not (ft.lost[int(np.floor(tau))] or ft.lost[int(np.ceil(tau))]))
     step = max(ec.interval, 1)
@@ -149,8 +162,7 @@ def _contour_at(ft: FeatureTrack, tau: float) -> np.ndarray:
     interpolated linearly between frames, as :func:`edge_at` does)."""
     if float(tau).is_integer():
         return ft.contour(int(tau))
-    row = np.array([np.interp(tau, np.arange(len(ft), dtype=np.float64), ft.lcat[:, k]) for k in range(4)])
-    return apply(lcat_matrix(*row), ft.contour_ref).astype(np.float32)
+    return apply(lcat_matrix(*ft.lcat_at(tau)), ft.contour_ref).astype(np.float32)
 
 
 def _deformed(contour: np.ndarray, warp) -> np.ndarray:

@@ -237,7 +237,6 @@ def smeared(cell: Cell, ft, t: int, contour: np.ndarray, frames: float, samples:
     from ..vision.lcat import lcat_matrix
 
     ts = [t - frames * j / max(samples - 1, 1) for j in range(samples)] if samples > 1 and frames > 0 else [t]
-    frames_of = np.arange(len(ft), dtype=np.float64)
     back = np.linalg.inv(cell.lcat)
     to_image = np.linalg.inv(cell.to_reference)
     shift = np.array([[1.0, 0.0, cell.x0], [0.0, 1.0, cell.y0], [0.0, 0.0, 1.0]])
@@ -245,9 +244,8 @@ def smeared(cell: Cell, ft, t: int, contour: np.ndarray, frames: float, samples:
     for tau in ts:
         if tau < 0 or ft.lost[int(np.floor(tau))] or ft.lost[int(np.ceil(tau))]:
             continue
-        row = [np.interp(tau, frames_of, ft.lcat[:, k]) for k in range(4)]
         # cell pixels -> frame pixels at t -> compensated -> outline frame -> compensated at tau -> frame t
-        maps.append(to_image @ lcat_matrix(*row) @ back @ cell.to_reference @ shift)
+        maps.append(to_image @ lcat_matrix(*ft.lcat_at(tau)) @ back @ cell.to_reference @ shift)
     if not maps:
         return None
     if len(maps) == 1 and np.allclose(maps[0], shift, atol=1e-9):   # no motion to average: the cell as it is

@@ -63,6 +63,13 @@ class FeatureTrack:
         """(3, 3) LCAT of frame t."""
         return lcat_matrix(*self.lcat[t])
 
+    def lcat_at(self, tau) -> np.ndarray:
+        """``(s, theta, u, v)`` at (possibly fractional) frames ``tau``, interpolated linearly
+        between frames and clamped to the track: (4,) for a number, (n, 4) for n of them."""
+        at = np.asarray(tau, np.float64)
+        frames = np.arange(len(self), dtype=np.float64)
+        return np.stack([np.interp(at, frames, self.lcat[:, k]) for k in range(4)], -1)
+
     def contour(self, t: int, homography: np.ndarray | None = None) -> np.ndarray:
         """(N, 2) contour at frame t: compensated, or image coordinates of frame t when the
         frame's ``homography`` (frame t -> reference) is given."""
