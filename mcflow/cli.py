@@ -77,11 +77,16 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("-o", "--output", metavar="[NODE=]OUT",
                    help="output path of the graph's writer node (NODE=OUT when it has several)")
     r.add_argument("--report", metavar="PATH", help="write a JSON report of what ran")
-    r.add_argument("--executor", choices=("serial", "thread", "process"), default="serial",
-                   help="how per-frame work runs (default serial)")
+    r.add_argument("--executor", choices=("serial", "thread", "process", "dask"), default="serial",
+                   help="how per-frame work runs (default serial); dask: on a local Dask cluster, or on the "
+                        "one at --scheduler")
     r.add_argument("-j", "--jobs", type=_positive(int, "a whole number", 256), default=os.cpu_count() or 1,
-                   help="workers for thread/process (1..256); with serial or thread, above 1 lets a streamed "
-                        "render run ahead in one helper process")
+                   help="workers for thread/process and the local Dask cluster (1..256); with serial or thread, "
+                        "above 1 lets a streamed render run ahead in one helper process")
+    r.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="with --executor dask: an existing cluster's scheduler (tcp://HOST:PORT; default "
+                        "$MCFLOW_DASK_SCHEDULER, else a local cluster); the cache must be one every worker "
+                        "reaches (a shared folder, or an fsspec URL with --cache)")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     r.add_argument("--preview", nargs="?", const="half", choices=("half", "full"), default=None,
                    help="a quick look: each video writer uses libx264 veryfast at half size (or full), and "

@@ -48,7 +48,7 @@ def thumbnails(out_dir: str | Path, *, store=None, names: list[str] | None = Non
     chosen = names or preset_names()
     # never over a picture of the user's: only new files, or thumbnails mcflow made before
     check_outputs([Place((out / f"{n}.png").absolute(), f"the thumbnail {n}.png", folder=False) for n in chosen],
-                  [], cache=store.root, wrote=store.wrote)
+                  [], cache=store.local_root, wrote=store.wrote)
 
     w, h = THUMB_SIZE
     sets = [f"source.frames={THUMB_FRAMES}"]

@@ -24,7 +24,10 @@ def graph_path(arg: str) -> Path:
 def open_store(args):
     from ..engine.store import Store
 
-    return Store(args.cache) if args.cache else Store()
+    try:
+        return Store(args.cache) if args.cache else Store()
+    except ValueError as e:   # a URL fsspec cannot open, or one that cannot write a file whole
+        raise UserError(str(e)) from None
 
 
 def load(args, extra_sets: list[str] | None = None):

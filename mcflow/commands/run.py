@@ -57,7 +57,16 @@ def run(args) -> int:
         graph = load(args, sets + preview_sets(graph, args.preview))
     store = open_store(args)
     also = [place(args.report, "--report")] if args.report else []
-    executor = make_executor(args.executor, args.jobs)
+    scheduler = getattr(args, "scheduler", None)
+    if scheduler and args.executor != "dask":
+        raise UserError(f"--scheduler {scheduler} is for --executor dask")
+    if args.executor in ("process", "dask") and str(store.root).startswith("memory://"):
+        raise UserError(f"--cache {store.root} lives in this process's memory: --executor {args.executor} "
+                        f"runs work in other processes; use a folder or a file:// URL")
+    try:
+        executor = make_executor(args.executor, args.jobs, scheduler)
+    except ValueError as e:   # no scheduler at that address, dask missing
+        raise UserError(str(e)) from None
     try:
         helpers = 1 if executor.shares_process and args.jobs > 1 else 0   # a second core for streamed renders
         report = Runner(graph, store, executor, progress=not args.quiet and sys.stderr.isatty(),

@@ -27,7 +27,7 @@ def synth(args) -> int:
     store = open_store(args)
     outs = [place(args.output, "-o", folder=None), place(args.outlines, "--outlines")]
     outs += [place(args.truth, "--truth")] if args.truth else []
-    check_outputs(outs, [], cache=store.root, wrote=store.wrote)
+    check_outputs(outs, [], cache=store.local_root, wrote=store.wrote)
     try:
         scene = make_scene(args.scene, width=w, height=h, frames=args.frames, seed=args.seed, camera=args.camera,
                            lighting=args.lighting, noise=args.noise, post=args.post)

@@ -1,7 +1,7 @@
 """Executors: how independent tasks (chunks of frames) are run.
 
-One small interface, ``map(fn, items) -> iterator of results in order``, so a
-distributed engine can plug in later.  ``fn`` and the items must be picklable
+One small interface, ``map(fn, items) -> iterator of results in order``, which a distributed
+engine plugs into (:mod:`mcflow.engine.dask_executor`).  ``fn`` and the items must be picklable
 for :class:`ProcessExecutor` (top-level functions, plain data).
 """
 
@@ -115,14 +115,22 @@ def _watch_parent(parent: int) -> None:
     os._exit(1)
 
 
-def make_executor(kind: str = "serial", jobs: int = 1) -> Executor:
-    """``serial`` | ``thread`` | ``process`` with ``jobs`` workers (1..256)."""
+def make_executor(kind: str = "serial", jobs: int = 1, scheduler: str | None = None) -> Executor:
+    """``serial`` | ``thread`` | ``process`` with ``jobs`` workers (1..256), or ``dask``: a local
+    cluster of ``jobs`` worker processes, or the cluster whose scheduler is at ``scheduler``
+    (see :mod:`mcflow.engine.dask_executor`)."""
     if not 1 <= jobs <= 256:
         raise ValueError(f"jobs must be 1..256, got {jobs}")
+    if kind == "dask":
+        from .dask_executor import DaskExecutor
+
+        return DaskExecutor(jobs, scheduler)
+    if scheduler:
+        raise ValueError(f"a scheduler address is for --executor dask, not {kind}")
     if kind == "serial" or jobs <= 1 and kind != "process":
         return SerialExecutor()
     if kind == "thread":
         return ThreadExecutor(jobs)
     if kind == "process":
         return ProcessExecutor(jobs)
-    raise ValueError(f"unknown executor {kind!r}; use serial, thread or process")
+    raise ValueError(f"unknown executor {kind!r}; use serial, thread, process or dask")

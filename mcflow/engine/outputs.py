@@ -51,17 +51,17 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
-def check_outputs(outputs: list[Place], inputs: list[Place], *, cache: Path, wrote) -> None:
+def check_outputs(outputs: list[Place], inputs: list[Place], *, cache: Path | None, wrote) -> None:
     """Raise :class:`OutputError` naming both paths if an output would overwrite, delete or sit
     inside something it must not.
 
     Parameters
     ----------
     outputs, inputs : the places the run writes and reads.
-    cache : the store root.
+    cache : the store root on this machine (None: the cache is on an object store).
     wrote : ``wrote(path) -> bool``, whether mcflow wrote exactly what is at ``path`` now.
     """
-    cache_real = Path(os.path.realpath(cache))
+    cache_real = Path(os.path.realpath(cache)) if cache is not None else None
     for i, out in enumerate(outputs):
         o = out.real
         for inp in inputs:
@@ -72,7 +72,7 @@ def check_outputs(outputs: list[Place], inputs: list[Place], *, cache: Path, wro
                 raise OutputError(f"{out.who} would hold {inp.who}; choose another output path")
             if _inside(o, r):
                 raise OutputError(f"{out.who} is inside {inp.who}; write outside the inputs")
-        if _inside(o, cache_real) or _inside(cache_real, o):
+        if cache_real is not None and (_inside(o, cache_real) or _inside(cache_real, o)):
             raise OutputError(f"{out.who} overlaps the cache {cache}; choose another output path")
         for other in outputs[i + 1:]:
             p = other.real

@@ -133,7 +133,7 @@ class Runner(Planner):
 
     def check_paths(self, names: list[str], also_writes: list[Place] = ()) -> None:
         outs, ins = self.places(names)
-        check_outputs(outs + list(also_writes), ins, cache=self.store.root, wrote=self.store.wrote)
+        check_outputs(outs + list(also_writes), ins, cache=self.store.local_root, wrote=self.store.wrote)
 
     def value(self, name: str) -> Any:
         """The output of node ``name`` (computed by a previous :meth:`run`)."""

@@ -29,16 +29,18 @@ import fcntl
 import json
 import os
 import stat
-import uuid
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator
 
 from ..log import warn
 from ..hashing import hash_bytes, hash_file, hash_path, hash_struct
-from .store_maintenance import MARKER, SUBDIRS, TMP_NAME, Maintenance, NotACache, listdir  # noqa: F401 - re-exported
+from .files import LocalFiles, is_url, open_files
+from .store_maintenance import MARKER, SUBDIRS, TMP_NAME, Maintenance, NotACache  # noqa: F401 - re-exported
 
 RECORD_VERSION = 1
+_CLAIMING = threading.RLock()
 
 
 class CorruptEntry(Exception):
@@ -65,120 +67,127 @@ class Record:
 
 
 
-def default_root() -> Path:
-    """The store root: ``$MCFLOW_CACHE`` or ``./.mcflow`` of the working directory."""
+def default_root() -> Path | str:
+    """The store root: ``$MCFLOW_CACHE`` (a folder or an fsspec URL) or ``./.mcflow`` of the working directory."""
     env = os.environ.get("MCFLOW_CACHE")
-    return Path(env) if env else Path.cwd() / ".mcflow"
+    return (env if is_url(env) else Path(env)) if env else Path.cwd() / ".mcflow"
 
 
 class Store(Maintenance):
-    """A content-addressed store rooted at ``root`` (created on first write)."""
+    """A content-addressed store rooted at ``root``: a folder, or an fsspec URL (see
+    :mod:`mcflow.engine.files`); created on first write."""
 
     def __init__(self, root: str | os.PathLike | None = None):
-        self.root = Path(root) if root is not None else default_root()
-        self.root = self.root.absolute()
-        self._made: set[Path] = set()
+        root = root if root is not None else default_root()
+        self.files = open_files(root if is_url(root) else Path(root).absolute())
+        # A folder's root is its Path; a URL cache's is its URL (its local path for file://).
+        self.root: Path | str = self.files.local if isinstance(self.files, LocalFiles) else self.files.url
+        self._made: set[str] = set()
         self._claimed = False
+
+    @property
+    def local_root(self) -> Path | None:
+        """The folder on this machine that holds the cache, if there is one (not on an object store)."""
+        return self.files.local
 
     # -- the root ----------------------------------------------------------
     def is_cache(self) -> bool:
         """Whether the root is an mcflow cache: it has the marker, or it is one made before the
         marker existed: nothing but an mcflow cache's folders, holding nothing but names of the
         cache's own patterns, at least one entry among them."""
-        if (self.root / MARKER).is_file():
+        if self.files.isfile(MARKER):
             return True
-        try:
-            names = {p.name for p in self.root.iterdir()}
-        except (FileNotFoundError, NotADirectoryError):
-            return False
-        return (bool(names) and names <= set(SUBDIRS) and all((self.root / n).is_dir() for n in names)
+        names = set(self.files.names(""))
+        return (bool(names) and names <= set(SUBDIRS) and all(self.files.isdir(n) for n in names)
                 and not self._foreign() and (any(self._blobs()) or any(True for _ in self.records())))
 
     def claim(self) -> None:
         """Make the root a cache (marker first), or refuse a folder that holds anything else."""
         if self._claimed:
             return
-        if self.root.exists() and not self.root.is_dir():
+        with _CLAIMING:   # threads sharing this store wait until the marker is written
+            if not self._claimed:
+                self._claim()
+
+    def _claim(self) -> None:
+        kind = self.files.kind()
+        if kind == "file":
             raise NotACache(f"cache {self.root} is a file, not a folder; give a new or empty folder with --cache")
-        if not (self.root / MARKER).is_file():
-            legacy = self.root.is_dir() and any(self.root.iterdir())
+        if not self.files.isfile(MARKER):
+            # A root holding only tmp/ with mcflow's temporaries is a cache another writer is making.
+            making = all(TMP_NAME.match(n) for n in self.files.names("tmp"))
+            legacy = kind == "dir" and bool(set(self.files.names("")) - ({"tmp"} if making else set()))
             if legacy and not self.is_cache():
                 raise NotACache(f"{self.root} is not an mcflow cache (it holds other files and no {MARKER}); "
                                 f"give a new or empty folder with --cache")
-            self.root.mkdir(parents=True, exist_ok=True)
+            self.files.mkdir("")
+            self.files.mkdir("tmp")
             self._claimed = True   # what follows writes into the root
             if legacy:
                 self._adopt_outputs()
-            body = json.dumps({"mcflow": "cache", "version": RECORD_VERSION}).encode()
-            tmp = self.root / f".{MARKER}.{os.getpid()}.{uuid.uuid4().hex[:8]}"
-            tmp.write_bytes(body)
-            os.replace(tmp, self.root / MARKER)
+            self.files.write(MARKER, json.dumps({"mcflow": "cache", "version": RECORD_VERSION}).encode())
         self._claimed = True
 
     # -- low level -------------------------------------------------------
-    def _dir(self, *parts: str) -> Path:
-        d = self.root.joinpath(*parts)
+    def _dir(self, *parts: str) -> str:
+        d = "/".join(parts)
         if d not in self._made:
             self.claim()
-            d.mkdir(parents=True, exist_ok=True)
+            self.files.mkdir(d)
             self._made.add(d)
         return d
 
-    def _atomic_write(self, path: Path, data: bytes) -> None:
-        tmp = self._dir("tmp") / f"{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}"
-        try:
-            with open(tmp, "wb") as f:
-                f.write(data)
-                f.flush()
-                os.fsync(f.fileno())
-            path.parent.mkdir(parents=True, exist_ok=True)
-            os.replace(tmp, path)
-        except BaseException:
-            with contextlib.suppress(OSError):
-                tmp.unlink()
-            raise
+    def _atomic_write(self, rel: str, data: bytes) -> None:
+        self._dir("tmp")
+        self.files.write(rel, data)
 
     def blob_path(self, digest: str) -> Path:
-        return self.root / "cas" / digest[:2] / digest
+        """Where blob ``digest`` lies on this machine (a cache on an object store has no such path)."""
+        if self.local_root is None:
+            raise ValueError(f"cache {self.root} is not a folder on this machine")
+        return self.local_root / self._blob_rel(digest)
 
-    def _record_path(self, key: str) -> Path:
-        return self.root / "keys" / key[:2] / f"{key}.json"
+    @staticmethod
+    def _blob_rel(digest: str) -> str:
+        return f"cas/{digest[:2]}/{digest}"
+
+    @staticmethod
+    def _record_rel(key: str) -> str:
+        return f"keys/{key[:2]}/{key}.json"
 
     # -- blobs -------------------------------------------------------------
     def put_blob(self, data: bytes) -> str:
         """Store bytes; return their digest.  Idempotent."""
         digest = hash_bytes(data)
-        path = self.blob_path(digest)
-        if not path.exists() or path.stat().st_size != len(data):
+        if not self.has_blob(digest, len(data)):
             self._dir("cas", digest[:2])
-            self._atomic_write(path, data)
+            self._atomic_write(self._blob_rel(digest), data)
         return digest
 
     def get_blob(self, digest: str) -> bytes:
         """Read a blob and verify it; :class:`CorruptEntry` if it does not match."""
-        path = self.blob_path(digest)
+        rel = self._blob_rel(digest)
         try:
-            data = path.read_bytes()
+            data = self.files.read(rel)
         except FileNotFoundError:
             raise CorruptEntry("blob (missing)", digest) from None
         if hash_bytes(data) != digest:
-            self._discard(path)
+            self._discard(rel)
             raise CorruptEntry("blob", digest)
         return data
 
     def has_blob(self, digest: str, size: int | None = None) -> bool:
         try:
-            st = self.blob_path(digest).stat()
+            n = self.files.size(self._blob_rel(digest))
         except FileNotFoundError:
             return False
-        return size is None or st.st_size == size
+        return size is None or n == size
 
     def blob_size(self, digest: str) -> int:
-        return self.blob_path(digest).stat().st_size
+        return self.files.size(self._blob_rel(digest))
 
-    def _discard(self, path: Path) -> None:
-        with contextlib.suppress(FileNotFoundError):
-            path.unlink()
+    def _discard(self, rel: str) -> None:
+        self.files.delete(rel)
 
     # -- records -------------------------------------------------------------
     def put_record(self, rec: Record) -> None:
@@ -186,11 +195,11 @@ class Store(Maintenance):
                 "refs": [list(r) for r in rec.refs], "extra": rec.extra}
         body["check"] = hash_struct(body)
         self._dir("keys", rec.key[:2])
-        self._atomic_write(self._record_path(rec.key), json.dumps(body, sort_keys=True).encode())
+        self._atomic_write(self._record_rel(rec.key), json.dumps(body, sort_keys=True).encode())
 
     def drop_record(self, key: str) -> None:
         """Forget ``key`` (its blobs go at the next ``clean``)."""
-        self._discard(self._record_path(key))
+        self._discard(self._record_rel(key))
 
     def get_record(self, key: str, *, verify_refs: bool = True) -> Record | None:
         """The record for ``key``, or None if absent, corrupt, or its blobs are gone.
@@ -199,9 +208,9 @@ class Store(Maintenance):
         wrong size is treated as absent (and a corrupt record is deleted with a
         warning), so the caller recomputes.
         """
-        path = self._record_path(key)
+        rel = self._record_rel(key)
         try:
-            raw = path.read_bytes()
+            raw = self.files.read(rel)
         except FileNotFoundError:
             return None
         try:
@@ -212,7 +221,7 @@ class Store(Maintenance):
             ok = False
         if not ok:
             warn(f"cache record {key[:12]} is corrupt; it will be recomputed")
-            self._discard(path)
+            self._discard(rel)
             return None
         rec = Record(key=key, data=body["data"], kind=body["kind"],
                      refs=tuple((d, int(n)) for d, n in body["refs"]), extra=body["extra"])
@@ -223,18 +232,17 @@ class Store(Maintenance):
                 if not self.has_blob(d, n):
                     if self.has_blob(d):
                         warn(f"cache entry {d[:12]} is truncated; it will be recomputed")
-                        self._discard(self.blob_path(d))
+                        self._discard(self._blob_rel(d))
                     return None
         return rec
 
     def touch(self, key: str) -> None:
         """Mark a record as used now (for ``clean --older-than``)."""
-        with contextlib.suppress(FileNotFoundError):
-            os.utime(self._record_path(key))
+        self.files.touch(self._record_rel(key))
 
     # -- files ---------------------------------------------------------------
     def file_hash(self, path: str | os.PathLike) -> str:
-        """Content hash of a file or folder, memoised by (path, size, mtime, inode).
+        """Content hash of a file or folder (on this machine), memoised by (path, size, mtime, inode).
 
         Only regular files and folders are read: a FIFO, socket or device (``/dev/zero``) would
         block or never end, so it raises :class:`ValueError`.
@@ -246,9 +254,9 @@ class Store(Maintenance):
         if not stat.S_ISREG(st.st_mode):
             raise ValueError(f"{p} is {_kind(st.st_mode)}, not a file or folder; mcflow reads regular files only")
         stamp = [str(p), st.st_size, st.st_mtime_ns, st.st_ino]
-        memo = self.root / "files" / f"{hash_struct(str(p))}.json"
+        memo = f"files/{hash_struct(str(p))}.json"
         try:
-            m = json.loads(memo.read_bytes())
+            m = json.loads(self.files.read(memo))
             if m["stamp"] == stamp:
                 return m["hash"]
         except (FileNotFoundError, ValueError, KeyError, TypeError):
@@ -268,20 +276,21 @@ class Store(Maintenance):
                         self.put_output(path, digest)
 
     # -- what mcflow wrote outside the cache -------------------------------------
-    def _output_path(self, path: Path) -> Path:
-        return self.root / "outputs" / f"{hash_struct(['mcflow.Output/1', str(path)])}.json"
+    @staticmethod
+    def _output_rel(path: Path) -> str:
+        return f"outputs/{hash_struct(['mcflow.Output/1', str(path)])}.json"
 
     def put_output(self, path: str | os.PathLike, digest: str) -> None:
         """Record that mcflow wrote ``path`` with content hash ``digest``."""
         p = Path(path).absolute()
         self._dir("outputs")
-        self._atomic_write(self._output_path(p), json.dumps({"path": str(p), "hash": digest}).encode())
+        self._atomic_write(self._output_rel(p), json.dumps({"path": str(p), "hash": digest}).encode())
 
     def wrote(self, path: str | os.PathLike) -> bool:
         """Whether ``path`` holds exactly what mcflow last wrote there (by this store's record)."""
         p = Path(path).absolute()
         try:
-            m = json.loads(self._output_path(p).read_bytes())
+            m = json.loads(self.files.read(self._output_rel(p)))
             return m["path"] == str(p) and self.file_hash(p) == m["hash"]
         except (OSError, ValueError, KeyError, TypeError):
             return False
@@ -289,51 +298,39 @@ class Store(Maintenance):
     # -- run manifests ---------------------------------------------------------
     def put_json(self, kind: str, name: str, obj: Any) -> None:
         self._dir(kind)
-        self._atomic_write(self.root / kind / f"{name}.json", json.dumps(obj, sort_keys=True).encode())
+        self._atomic_write(f"{kind}/{name}.json", json.dumps(obj, sort_keys=True).encode())
 
     def get_json(self, kind: str, name: str) -> Any | None:
         try:
-            return json.loads((self.root / kind / f"{name}.json").read_bytes())
+            return json.loads(self.files.read(f"{kind}/{name}.json"))
         except (FileNotFoundError, ValueError):
             return None
 
     # -- locking -----------------------------------------------------------------
-    @contextlib.contextmanager
-    def _flock(self, name: str, mode: int, waiting: str) -> Iterator[None]:
-        path = self._dir("locks") / f"{name}.lock"
-        with open(path, "a+") as f:
-            try:
-                fcntl.flock(f, mode | fcntl.LOCK_NB)
-            except BlockingIOError:
-                warn(waiting.format(path=path))
-                fcntl.flock(f, mode)
-            try:
-                yield
-            finally:
-                fcntl.flock(f, fcntl.LOCK_UN)
+    def _flock(self, name: str, mode: int, waiting: str):
+        rel = f"{self._dir('locks')}/{name}.lock"
+        return self.files.flock(rel, mode, lambda path: warn(waiting.format(path=path)))
 
     def lock(self, name: str) -> contextlib.AbstractContextManager[None]:
-        """Hold an exclusive lock named ``name`` (waits, saying so, if another run holds it)."""
+        """Hold an exclusive lock named ``name`` (waits, saying so, if another run holds it); a cache
+        on an object store has no locks (see :mod:`mcflow.engine.files`)."""
         return self._flock(name, fcntl.LOCK_EX, "waiting for another mcflow run that holds {path}")
 
     @contextlib.contextmanager
     def using(self) -> Iterator[None]:
         """Use the store (shared with other runs, never during a ``clean``); stale temporaries of
-        killed runs are removed on the way in."""
+        killed runs of this host are removed on the way in."""
         with self._flock("store", fcntl.LOCK_SH, "waiting for `mcflow clean` to finish ({path})"):
             self._remove_stale_tmp()
             yield
 
     def _remove_stale_tmp(self) -> None:
-        from ..atomic import pid_alive
+        from ..atomic import host_tag, pid_alive
 
-        tmp = self.root / "tmp"
-        for p in listdir(tmp):
-            m = TMP_NAME.match(p.name)
-            if m and not pid_alive(int(m.group(1))):
-                self._discard(p)
-
-
+        for name in self.files.names("tmp"):
+            m = TMP_NAME.match(name)
+            if m and (m.group(1) or host_tag()) == host_tag() and not pid_alive(int(m.group(2))):
+                self._discard(f"tmp/{name}")   # another host's temporaries are its own to remove
 
 
 def _kind(mode: int) -> str:

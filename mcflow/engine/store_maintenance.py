@@ -9,7 +9,6 @@ import fcntl
 import json
 import re
 import time
-from pathlib import Path
 from typing import Iterator
 
 from ..log import warn
@@ -19,7 +18,7 @@ SUBDIRS = ("cas", "keys", "files", "runs", "outputs", "locks", "tmp")
 HEX = re.compile(r"^[0-9a-f]{32}$")
 HEX2 = re.compile(r"^[0-9a-f]{2}$")
 JSON_NAME = re.compile(r"^[0-9a-f]{32}\.json$")
-TMP_NAME = re.compile(r"^.+\.(\d+)\.[0-9a-f]{8}$")
+TMP_NAME = re.compile(r"^.+\.(?:([A-Za-z0-9]+)-)?(\d+)\.[0-9a-f]{8}$")   # NAME.[HOST-]PID.RANDOM
 LOCK_NAME = re.compile(r"^[0-9a-z]+\.lock$")
 
 
@@ -28,32 +27,33 @@ class NotACache(ValueError):
 
 
 class Maintenance:
-    """The store's maintenance (needs ``root``, ``is_cache``, ``claim``, ``_flock``, ``_discard``,
-    ``blob_path``, ``wrote`` and ``_made`` from the store)."""
+    """The store's maintenance (needs ``root``, ``files``, ``is_cache``, ``claim``, ``_flock``,
+    ``_discard``, ``wrote`` and ``_made`` from the store).  Entries are named by their path
+    relative to the root (``keys/ab/abcd....json``)."""
 
-    def records(self) -> Iterator[tuple[Path, dict]]:
-        for sub in listdir(self.root / "keys"):
-            if not HEX2.match(sub.name):
+    def records(self) -> Iterator[tuple[str, dict]]:
+        for sub in self.files.names("keys"):
+            if not HEX2.match(sub):
                 continue
-            for path in listdir(sub):
-                if not JSON_NAME.match(path.name):
+            for name in self.files.names(f"keys/{sub}"):
+                if not JSON_NAME.match(name):
                     continue
                 try:
-                    yield path, json.loads(path.read_bytes())
+                    yield f"keys/{sub}/{name}", json.loads(self.files.read(f"keys/{sub}/{name}"))
                 except (ValueError, OSError):
-                    yield path, {}
+                    yield f"keys/{sub}/{name}", {}
 
-    def _blobs(self) -> Iterator[Path]:
-        for sub in listdir(self.root / "cas"):
-            if HEX2.match(sub.name):
-                yield from (p for p in listdir(sub) if HEX.match(p.name) and p.name[:2] == sub.name)
+    def _blobs(self) -> Iterator[str]:
+        for sub in self.files.names("cas"):
+            if HEX2.match(sub):
+                yield from (f"cas/{sub}/{n}" for n in self.files.names(f"cas/{sub}") if HEX.match(n) and n[:2] == sub)
 
     def stats(self) -> dict:
         """Size in bytes and counts of records and blobs."""
         size = blobs = 0
         for p in self._blobs():
             with contextlib.suppress(FileNotFoundError):
-                size += p.stat().st_size
+                size += self.files.size(p)
                 blobs += 1
         nrec = sum(1 for _ in self.records())
         return {"root": str(self.root), "bytes": size, "records": nrec, "blobs": blobs}
@@ -71,7 +71,7 @@ class Maintenance:
             raise ValueError(f"older than {older_than_days} days: give a positive number of days")
         if max_bytes is not None and max_bytes < 0:
             raise ValueError(f"max size {max_bytes}: give a size of 0 bytes or more")
-        if not self.root.exists():
+        if self.files.kind() == "missing":
             return {"removed_bytes": 0, "removed_records": 0, "foreign": []}
         if not self.is_cache():
             raise NotACache(f"{self.root} is not an mcflow cache (no {MARKER}); nothing was removed")
@@ -82,7 +82,7 @@ class Maintenance:
     def _clean(self, older_than_days: float | None, max_bytes: int | None) -> dict:
         before = self.stats()
         everything = older_than_days is None and max_bytes is None
-        recs = sorted(((p.stat().st_mtime, p, b) for p, b in self.records()), key=lambda x: x[0])
+        recs = sorted(((self.files.mtime(p), p, b) for p, b in self.records()), key=lambda x: x[0])
         now = time.time()
         keep = []
         for mtime, path, body in recs:
@@ -90,7 +90,7 @@ class Maintenance:
                 self._discard(path)
             else:
                 keep.append((mtime, path, body))
-        sizes = {p.name: p.stat().st_size for p in self._blobs()}
+        sizes = {p.rsplit("/", 1)[-1]: self.files.size(p) for p in self._blobs()}
         while True:
             live = referenced(b for _, _, b in keep)
             total = sum(n for d, n in sizes.items() if d in live)
@@ -98,21 +98,20 @@ class Maintenance:
                 break
             self._discard(keep.pop(0)[1])
         for d in set(sizes) - live:
-            self._discard(self.blob_path(d))
+            self._discard(f"cas/{d[:2]}/{d}")
         self._prune_outputs()   # before the file-hash memo goes: it hashes the outputs
         if everything:
             for kind in ("runs", "files"):
-                for p in listdir(self.root / kind):
-                    if JSON_NAME.match(p.name):
-                        self._discard(p)
-        for p in listdir(self.root / "tmp"):   # no run is in flight: every temporary is stale
-            if TMP_NAME.match(p.name):
-                self._discard(p)
+                for n in self.files.names(kind):
+                    if JSON_NAME.match(n):
+                        self._discard(f"{kind}/{n}")
+        for n in self.files.names("tmp"):   # no run is in flight: every temporary is stale
+            if TMP_NAME.match(n):
+                self._discard(f"tmp/{n}")
         for sub in ("cas", "keys"):
-            for d in listdir(self.root / sub):
-                if HEX2.match(d.name):
-                    with contextlib.suppress(OSError):
-                        d.rmdir()   # only when empty
+            for d in self.files.names(sub):
+                if HEX2.match(d):
+                    self.files.rmdir(f"{sub}/{d}")   # only when empty
         self._made.clear()
         after = self.stats()
         foreign = self._foreign()
@@ -123,11 +122,12 @@ class Maintenance:
 
     def _prune_outputs(self) -> None:
         # Entries about files that are gone or were changed since vouch for nothing.
-        for p in listdir(self.root / "outputs"):
-            if not JSON_NAME.match(p.name):
+        for n in self.files.names("outputs"):
+            if not JSON_NAME.match(n):
                 continue
+            p = f"outputs/{n}"
             try:
-                target = json.loads(p.read_bytes())["path"]
+                target = json.loads(self.files.read(p))["path"]
             except (OSError, ValueError, KeyError, TypeError):
                 self._discard(p)
                 continue
@@ -139,24 +139,17 @@ class Maintenance:
         out = []
         names = {"cas": (HEX2, HEX), "keys": (HEX2, JSON_NAME)}
         for sub in SUBDIRS:
-            for p in listdir(self.root / sub):
+            for n in self.files.names(sub):
                 if sub in names:
-                    ok = names[sub][0].match(p.name) and p.is_dir() and all(
-                        names[sub][1].match(q.name) for q in listdir(p))
+                    ok = names[sub][0].match(n) and self.files.isdir(f"{sub}/{n}") and all(
+                        names[sub][1].match(q) for q in self.files.names(f"{sub}/{n}"))
                 else:
-                    ok = (TMP_NAME if sub == "tmp" else LOCK_NAME if sub == "locks" else JSON_NAME).match(p.name)
+                    ok = (TMP_NAME if sub == "tmp" else LOCK_NAME if sub == "locks" else JSON_NAME).match(n)
                 if not ok:
-                    out.append(str(p.relative_to(self.root)))
+                    out.append(f"{sub}/{n}")
         return sorted(out)
 
 
-
-
-def listdir(path: Path) -> list[Path]:
-    try:
-        return sorted(path.iterdir())
-    except (FileNotFoundError, NotADirectoryError):
-        return []
 
 
 def referenced(bodies) -> set[str]:

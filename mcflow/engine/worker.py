@@ -74,7 +74,12 @@ def compute_frames(task: FrameTask) -> list[tuple[int, str, int]]:
         kwargs = dict(params)
         if task.style_param:
             kwargs[task.style_param] = style
-        blob = encode_frame(op.fn(t, *args, **kwargs))
+        try:
+            blob = encode_frame(op.fn(t, *args, **kwargs))
+        except (ValueError, OSError) as e:   # bad input: say which frame, on any executor
+            if type(e) in (ValueError, OSError) and len(e.args) == 1 and f"frame {t}" not in str(e):
+                raise type(e)(f"frame {t}: {e}") from e
+            raise
         out.append((t, store.put_blob(blob), len(blob)))
     return out
 

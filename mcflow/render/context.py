@@ -157,7 +157,11 @@ def _create_egl() -> moderngl.Context:
             f"EGL backend: {libs} not found; install the Debian packages {_EGL_PACKAGES}"
         )
     try:
-        ctx = moderngl.create_context(standalone=True, backend="egl", require=GL_REQUIRE)
+        from .egl_devices import device_index
+
+        index = device_index()   # MCFLOW_EGL_DEVICE: one GPU of several
+        kwargs = {} if index is None else {"device_index": index}
+        ctx = moderngl.create_context(standalone=True, backend="egl", require=GL_REQUIRE, **kwargs)
     except Exception as exc:  # glcontext raises bare Exception for every failure
         raise GLUnavailable(
             f"EGL backend: could not create an OpenGL {GL_REQUIRE // 100}.{GL_REQUIRE // 10 % 10} "

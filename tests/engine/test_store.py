@@ -106,7 +106,7 @@ def test_clean_everything_by_age_and_by_size(ops, store):
     # make one record old: only it (and its unreferenced blob) goes
     old = next(p for p, b in store.records())
     past = time.time() - 10 * 86400
-    os.utime(old, (past, past))
+    os.utime(store.root / old, (past, past))
     store.clean(older_than_days=5)
     assert store.stats()["records"] == 2
     store.clean(max_bytes=0)

@@ -1,0 +1,150 @@
+"""Graphs on a Dask cluster: the same bytes and keys as a serial run, a killed worker retried, a bad
+frame failing the run once, the cache on a file:// URL through fsspec."""
+
+from __future__ import annotations
+
+import glob
+import json
+import os
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from mcflow.cli import main
+from mcflow.engine.plan import RunError
+from mcflow.engine.run import Runner
+from mcflow.engine.store import Store
+from mcflow import spec as _spec
+from mcflow.nodes import all_ops
+
+pytestmark = pytest.mark.slow
+REPO = Path(__file__).resolve().parents[2]
+SMALL = ["source.frames=16", "source.width=160", "source.height=96"]
+
+OPS_MODULE = '''
+import os
+
+from mcflow.op import Frame, node
+
+
+@node("t_dask_mark", per_frame=True)
+def t_dask_mark(t, frames: Frame, *, log: str = "", die_at: int = -1, bad_at: int = -1) -> object:
+    """Marks the frame; kills its worker the first time it reaches frame die_at; frame bad_at is bad input."""
+    if log:
+        with open(os.path.join(log, f"{t}.{os.getpid()}"), "w"):
+            pass
+    if t == die_at and not os.path.exists(os.path.join(log, "died")):
+        open(os.path.join(log, "died"), "w").close()
+        os._exit(1)   # the worker process dies mid-task, as a machine lost would
+    if t == bad_at:
+        raise ValueError("this frame's input is bad")
+    out = frames.copy()
+    out[:4, :4] = t * 10 % 256
+    return out
+'''
+
+GRAPH = """
+mcflow: 1
+nodes:
+  source: {op: synthetic, params: {scene: bounce, width: 96, height: 64, frames: 24, seed: 2}}
+  mark:   {op: t_dask_mark, inputs: {frames: source}, params: {log: LOG, die_at: DIE, bad_at: BAD}}
+  write:  {op: write_video, inputs: {frames: mark}, params: {path: OUT}}
+"""
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """Two worker processes that can import the test op (its folder on their PYTHONPATH)."""
+    distributed = pytest.importorskip("distributed")
+    mod_dir = tmp_path_factory.mktemp("daskops")
+    (mod_dir / "mcflow_test_dask_ops.py").write_text(textwrap.dedent(OPS_MODULE))
+    import sys
+
+    sys.path.insert(0, str(mod_dir))
+    import mcflow_test_dask_ops  # noqa: F401 - registers the op here too
+
+    env = {"PYTHONPATH": os.pathsep.join([str(mod_dir), str(REPO)])}
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=50, env=env) as c:
+        yield c
+    sys.path.remove(str(mod_dir))
+
+
+def graph(tmp_path, name, die=-1, bad=-1, log=True):
+    """The graph writing NAME.mp4; its op logs each frame it runs into a fresh folder (none: log=False)."""
+    log = tmp_path / f"log-{name}" if log else None
+    if log:
+        log.mkdir()
+    text = (GRAPH.replace("LOG", json.dumps(str(log or ""))).replace("DIE", str(die)).replace("BAD", str(bad))
+            .replace("OUT", json.dumps(str(tmp_path / f"{name}.mp4"))))
+    return _spec.parse_graph(text, ops=all_ops(), file=str(tmp_path / f"{name}.yaml")), log
+
+
+def keys(store: Store) -> dict[str, str]:
+    """Every record's key -> its data, but the writer's (its key holds its output path)."""
+    out = {}
+    for _, body in store.records():
+        if not (body.get("extra") or {}).get("outputs"):
+            out[body["key"]] = body["data"]
+    return out
+
+
+def dask_executor(cluster):
+    from mcflow.engine.executors import make_executor
+
+    return make_executor("dask", 2, cluster.scheduler_address)
+
+
+def test_a_graph_on_dask_matches_the_serial_run_byte_for_byte(cluster, tmp_path, capsys):
+    serial_store = Store(tmp_path / "serial-cache")
+    g, _ = graph(tmp_path, "serial", log=False)
+    Runner(g, serial_store).run()
+    g, _ = graph(tmp_path, "dask", log=False)
+    ex = dask_executor(cluster)
+    dask_store = Store(f"file://{tmp_path / 'dask-cache'}")   # the cache through fsspec
+    try:
+        rep = Runner(g, dask_store, ex).run()
+    finally:
+        ex.close()
+    assert rep.nodes["mark"].frames_computed == 24
+    assert (tmp_path / "dask.mp4").read_bytes() == (tmp_path / "serial.mp4").read_bytes()
+    assert keys(dask_store) == keys(serial_store)
+    assert "dask cluster at tcp://" in capsys.readouterr().err
+
+
+def test_a_worker_killed_mid_run_is_retried_and_the_output_is_the_same(cluster, tmp_path):
+    g, _ = graph(tmp_path, "serial")
+    Runner(g, Store(tmp_path / "serial-cache")).run()
+    g, log = graph(tmp_path, "dask", die=9)
+    ex = dask_executor(cluster)
+    try:
+        Runner(g, Store(tmp_path / "dask-cache"), ex).run()
+    finally:
+        ex.close()
+    assert (log / "died").exists(), "a worker died on frame 9"
+    assert len(glob.glob(str(log / "9.*"))) == 2, "frame 9 ran again after its worker died"
+    assert (tmp_path / "dask.mp4").read_bytes() == (tmp_path / "serial.mp4").read_bytes()
+
+
+def test_a_bad_frame_fails_the_run_once_naming_node_and_frame(cluster, tmp_path):
+    g, log = graph(tmp_path, "dask", bad=13)
+    ex = dask_executor(cluster)
+    try:
+        with pytest.raises(RunError, match=r"node 'mark' \(t_dask_mark\): frame 13: this frame's input is bad"):
+            Runner(g, Store(tmp_path / "dask-cache"), ex).run()
+    finally:
+        ex.close()
+    assert len(glob.glob(str(log / "13.*"))) == 1, "a task that raised is not retried"
+
+
+def test_mcflow_run_executor_dask_starts_a_local_cluster(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    sets = [a for s in SMALL for a in ("--set", s)]
+    assert main(["run", "demo", "-q", "-j", "1", "--cache", str(tmp_path / "c1"), "-o", "serial.mp4", *sets]) == 0
+    assert main(["run", "demo", "-q", "--executor", "dask", "-j", "2", "--cache", f"file://{tmp_path / 'c2'}",
+                 "-o", "dask.mp4", *sets]) == 0
+    err = capsys.readouterr().err
+    assert "dask local cluster: 2 workers" in err
+    assert (tmp_path / "dask.mp4").read_bytes() == (tmp_path / "serial.mp4").read_bytes()
+    assert keys(Store(tmp_path / "c1")) == keys(Store(f"file://{tmp_path / 'c2'}"))
