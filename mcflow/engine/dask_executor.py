@@ -105,6 +105,16 @@ class DaskExecutor:
         finally:
             self.client.cancel([f for f in futures if not f.done()])
 
+    def submit(self, fn, item):
+        """Start one task (a whole-clip node); a future whose ``result()`` is its return value."""
+        name = getattr(item, "node", None) or getattr(fn, "__name__", "task")
+        return self.client.submit(fn, item, key=f"mcflow-{name}-{uuid.uuid4().hex[:12]}", pure=False, retries=0)
+
+    def first_done(self, futures: list) -> list:
+        """Wait until one of ``futures`` is done; those that are."""
+        done, _ = distributed.wait(futures, return_when="FIRST_COMPLETED")
+        return [f for f in futures if f in done]
+
     def close(self, cancel: bool = False) -> None:
         for thing in (getattr(self, "client", None), self.cluster):
             if thing is not None:

@@ -154,36 +154,53 @@ class Runner(Planner):
 
     # ------------------------------------------------------------------ running
     def _run_once(self, names: list[str], report: Report) -> None:
+        if callable(getattr(self.executor, "submit", None)):   # a cluster: independent nodes side by side
+            from .side_by_side import run_side_by_side
+
+            run_side_by_side(self, names, report)
+            return
         streamed: set[str] = set()
         for name in names:
-            if name in streamed:
-                continue
-            t0 = time.perf_counter()
-            op = self.op_of(name)
-            planned = self.planned[name] = self.plan(name, self.data)
-            rep = report.nodes.setdefault(name, NodeReport())
-            rep.key = planned.key
-            rec = planned.record
-            hit = rec is not None and (not op.sink or self.outputs_intact(rec)) and self.reads_intact(rec)
-            if hit:
-                self._check_value(planned.record)
-                self.store.touch(planned.key)
-                self.data[name] = planned.record.data
-                for message in (planned.record.extra or {}).get("warnings", ()):
-                    warn(f"{message} (node '{name}', cached)")
-                if op.per_frame and rep.status == "cached":
-                    rep.frames_cached = len(planned.frame_keys)
-                report.events.append(("cached", name))
-            elif op.per_frame and (found := self._stream(name, names, planned, report)):
-                streamed.update(found)   # each streamed node's report holds its own share of the time
-                rep.data = self.data[name]
-                continue
-            elif op.per_frame:
-                self._run_frames(name, op, planned, rep, report)
-            else:
-                self._run_whole(name, op, planned, rep, report)
-            rep.data = self.data[name]
-            rep.seconds += time.perf_counter() - t0
+            if name not in streamed and not self.run_cached(name, report):
+                streamed.update(self.run_node(name, names, report))
+
+    def run_cached(self, name: str, report: Report) -> bool:
+        """Plan node ``name`` (its inputs known); take its result from the cache if it is there."""
+        t0 = time.perf_counter()
+        op = self.op_of(name)
+        planned = self.planned[name] = self.plan(name, self.data)
+        rep = report.nodes.setdefault(name, NodeReport())
+        rep.key = planned.key
+        rec = planned.record
+        if not (rec is not None and (not op.sink or self.outputs_intact(rec)) and self.reads_intact(rec)):
+            return False
+        self._check_value(rec)
+        self.store.touch(planned.key)
+        self.data[name] = rec.data
+        for message in (rec.extra or {}).get("warnings", ()):
+            warn(f"{message} (node '{name}', cached)")
+        if op.per_frame and rep.status == "cached":
+            rep.frames_cached = len(planned.frame_keys)
+        report.events.append(("cached", name))
+        rep.data = rec.data
+        rep.seconds += time.perf_counter() - t0
+        return True
+
+    def run_node(self, name: str, names: list[str], report: Report) -> list[str]:
+        """Compute planned node ``name`` here (per-frame chunks on the executor); the nodes a stream ran
+        with it, besides it."""
+        t0 = time.perf_counter()
+        op, planned, rep = self.op_of(name), self.planned[name], report.nodes[name]
+        if op.per_frame and (found := self._stream(name, names, planned, report)):
+            rep.data = self.data[name]   # each streamed node's report holds its own share of the time
+            return found
+        if op.per_frame:
+            self._run_frames(name, op, planned, rep, report)
+        else:
+            self._run_whole(name, op, planned, rep, report)
+        rep.data = self.data[name]
+        rep.seconds += time.perf_counter() - t0
+        return []
 
     def _stream(self, name: str, names: list[str], planned: Planned, report: Report) -> list[str]:
         """Run ``name`` with the per-frame nodes and the sink it feeds as one pipeline
@@ -249,24 +266,29 @@ class Runner(Planner):
     def keep_whole(self, name: str, planned: Planned, out, said, read, rep: NodeReport, report: Report) -> None:
         """Store what :meth:`call_whole` gave under the node's key (a sink: with its output files)."""
         op = self.op_of(name)
-        blob = encode(out)
         refs = tuple(tuple(r) for r in out.__mcflow_refs__()) if hasattr(out, "__mcflow_refs__") else ()
-        extra: dict = {}
-        if said:
-            extra["warnings"] = said
-        if read:
-            extra["reads"] = {p: self.content_of(p) for p in sorted(read)}
+        outs = {}
         if op.sink:
-            outs = {}
             for k, p in op.params.items():
                 if path_kind(p.annotation) == "out" and planned.params.get(k):
                     path = planned.params[k]
                     if Path(path).exists():   # an optional picture may be left out by the op
                         outs[path] = self.store.file_hash(path)
                         self.store.put_output(path, outs[path])
-            extra["outputs"] = outs
-        data = self.store.put_blob(blob)
-        self.store.put_record(Record(planned.key, data, "value", refs, extra or None))
+        data = self.store.put_blob(encode(out))
+        self.keep_record(name, planned, data, refs, said, read, outs if op.sink else None, rep, report)
+
+    def keep_record(self, name: str, planned: Planned, data: str, refs: tuple, said, read, outputs: dict | None,
+                    rep: NodeReport, report: Report) -> None:
+        """Record whole-clip node ``name``'s stored result ``data`` (computed here or in a worker)."""
+        extra: dict = {}
+        if said:
+            extra["warnings"] = list(said)
+        if read:
+            extra["reads"] = {p: self.content_of(p) for p in sorted(read)}
+        if outputs is not None:
+            extra["outputs"] = outputs
+        self.store.put_record(Record(planned.key, data, "value", tuple(tuple(r) for r in refs), extra or None))
         self.data[name] = data
         rep.status = "computed"
         report.events.append(("computed", name))

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib
 import threading
+import time
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
@@ -60,27 +61,55 @@ class FrameTask:
     style_param: str | None = None
 
 
+_STATS = {"read_s": 0.0, "compute_s": 0.0, "write_s": 0.0, "frames": 0}
+
+
+def frame_stats(reset: bool = False) -> dict:
+    """CPU seconds of this process while in :func:`compute_frames`: reading inputs from the store,
+    computing, encoding and storing frames; and the frames it made (for ``bench/scale.py``)."""
+    with _LOCK:
+        out = dict(_STATS)
+        if reset:
+            _STATS.update(read_s=0.0, compute_s=0.0, write_s=0.0, frames=0)
+    return out
+
+
 def compute_frames(task: FrameTask) -> list[tuple[int, str, int]]:
     """Run a chunk of a per-frame op; store each frame; return (t, digest, size) per frame."""
+    clock = time.process_time   # the whole process: llvmpipe rasterises in threads of its own
+    c0 = clock()
     store = Store(task.root)
     set_active_store(store)
     importlib.import_module(task.module)
     op = REGISTRY[task.op]  # registered by importing its module
     values = [load_value(store, h) if kind != "none" else None for kind, h in task.inputs]
     out = []
+    spent = {"read_s": 0.0, "compute_s": 0.0, "write_s": 0.0}
     for t, params, style in task.frames:
         args = [v.get(t) if kind == "frame" else v.size(t) if kind == "size" else v
                 for (kind, _), v in zip(task.inputs, values)]
         kwargs = dict(params)
         if task.style_param:
             kwargs[task.style_param] = style
+        c1 = clock()
         try:
-            blob = encode_frame(op.fn(t, *args, **kwargs))
+            frame = op.fn(t, *args, **kwargs)
         except (ValueError, OSError) as e:   # bad input: say which frame, on any executor
             if type(e) in (ValueError, OSError) and len(e.args) == 1 and f"frame {t}" not in str(e):
                 raise type(e)(f"frame {t}: {e}") from e
             raise
+        c2 = clock()
+        blob = encode_frame(frame)
         out.append((t, store.put_blob(blob), len(blob)))
+        c3 = clock()
+        spent["read_s"] += c1 - c0
+        spent["compute_s"] += c2 - c1
+        spent["write_s"] += c3 - c2
+        c0 = c3
+    with _LOCK:
+        for k, v in spent.items():
+            _STATS[k] += v
+        _STATS["frames"] += len(out)
     return out
 
 

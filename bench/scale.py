@@ -1,0 +1,233 @@
+"""Scaling out (issue 15): the demo pipeline at 720p on one core, a process pool and Dask; Dask's cost per
+task; a simulated many-worker run; frames/s for 10 and 100 machines worked out on paper.
+
+    python bench/scale.py                          # 48 frames at 1280x720, 8 simulated workers (minutes)
+    python bench/scale.py --frames 24 --workers 4  # a quick look
+
+1. **Frames/s.** The demo graph (graphs/demo.yaml) at the chosen size runs once to fill a cache (the
+   analysis). Then each executor restyles it (`--set style.streak.width=...`: render, composite and
+   write recompute), as a fresh `mcflow run` process: `-j 1` (serial, streamed), `--executor process
+   -j 2`, `--executor dask -j 2` (its local cluster's start included). Frames/s is frames over the
+   run's wall time; the outputs must be byte-identical.
+2. **Dask's cost per task.** On a 2-worker local cluster, one task of 16 render frames at 720p: its
+   round trip from the client against the time it spends in the worker; and the round trip of a task
+   that does nothing. Target: the difference under 5 % of the chunk's render time.
+3. **A simulated many-worker run.** `--workers` local worker processes (8 by default, on this
+   machine's cores) each take an equal share of the render frames, as tasks of the engine's own
+   `compute_frames`. Each worker's CPU seconds are split, as the engine counts them per frame
+   (``mcflow.engine.worker.frame_stats``), between reading inputs from the store, computing and
+   storing frames; the rest of the workers' wall time is scheduling and waiting (here mostly
+   waiting for a core).
+4. **On paper.** Frames/s for 10 and 100 machines like this one, from those shares: the per-frame
+   work divides among the machines' cores; the driver's own share (the one video encoder, the
+   records) does not; Dask's scheduler passes a bounded number of tasks per second. Assumptions
+   printed with the figures.
+
+Prints tables and writes bench/results/scale.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+ENV = dict(os.environ)
+
+
+def mcflow_run(cwd: Path, cache: str, *args: str) -> tuple[float, dict]:
+    """Wall seconds of one `mcflow run g.yaml ARGS` process on cache folder ``cache``, and its report."""
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "mcflow", "run", "g.yaml", "-q", "--cache", cache,
+                    "--report", "r.json", *args], cwd=cwd, check=True, env=ENV)
+    wall = time.perf_counter() - t0
+    return wall, json.loads((cwd / "r.json").read_text())
+
+
+def timed_task(task):
+    """Run one frame task in a worker: its results and the seconds it took there."""
+    from mcflow.engine.worker import compute_frames
+
+    t0 = time.perf_counter()
+    out = compute_frames(task)
+    return out, time.perf_counter() - t0
+
+
+def nothing(i):
+    return i
+
+
+def worker_stats():
+    from mcflow.engine.worker import frame_stats
+
+    return frame_stats(reset=True)
+
+
+def render_tasks(d: Path, sets: list[str], per_task: int):
+    """The render node's frames as tasks of ``per_task`` frames (its inputs are cached in d/cache0)."""
+    from mcflow import load_graph
+    from mcflow.engine.run import Runner
+    from mcflow.engine.store import Store
+
+    graph = load_graph(d / "g.yaml", sets)
+    runner = Runner(graph, Store(d / "cache0"))
+    upstream = [n for n in graph.order if n not in ("render", "composite", "write")]
+    runner.run(upstream)
+    planned = runner.plan("render", runner.data)
+    [one] = runner.frame_tasks("render", planned, [0])
+    n = len(planned.frame_keys)
+    frames = [(t, *planned.frame_params[t]) for t in range(n)]
+    return [dataclasses.replace(one, frames=tuple(frames[i:i + per_task])) for i in range(0, n, per_task)]
+
+
+def median_of(fn, n: int) -> float:
+    out = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return statistics.median(out)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--frames", type=int, default=48)
+    ap.add_argument("--size", default="1280x720")
+    ap.add_argument("--workers", type=int, default=8, help="worker processes of the simulated run")
+    ap.add_argument("--out", default=str(REPO / "bench" / "results" / "scale.json"))
+    args = ap.parse_args()
+    w, h = (int(v) for v in args.size.split("x"))
+    sets = [f"source.width={w}", f"source.height={h}", f"source.frames={args.frames}"]
+    cores = os.cpu_count() or 1
+    result: dict = {"frames": args.frames, "size": args.size, "cores": cores}
+    import distributed
+
+    with tempfile.TemporaryDirectory(prefix="mcflow-scale-") as tmp:
+        d = Path(tmp)
+        ENV["PYTHONPYCACHEPREFIX"] = str(d / "pycache")   # as an installed mcflow has its bytecode
+        shutil.copy(REPO / "graphs" / "demo.yaml", d / "g.yaml")
+        set_args = [a for s in sets for a in ("--set", s)]
+        first, _ = mcflow_run(d, "cache0", *set_args, "-j", "1", "-o", "first.mp4")
+        print(f"first run (the analysis, serial): {first:.1f} s for {args.frames} frames at {args.size}")
+
+        # 1. frames/s per executor: each restyles its own copy of the analysed cache, to the same style
+        rows = []
+        for i, (name, extra) in enumerate([("serial (-j 1, streamed)", ["-j", "1"]),
+                                           ("process x2", ["--executor", "process", "-j", "2"]),
+                                           ("dask x2 (local cluster)", ["--executor", "dask", "-j", "2"])]):
+            shutil.copytree(d / "cache0", d / f"cache{i + 1}")
+            out = f"out{i}.mp4"
+            wall, rep = mcflow_run(d, f"cache{i + 1}", *set_args, "--set", "style.streak.width=9", "-o", out, *extra)
+            nodes = rep["nodes"]
+            rows.append({"executor": name, "wall_s": round(wall, 2), "fps": round(args.frames / wall, 2),
+                         **{f"{n}_s": round(nodes[n]["seconds"], 2) for n in ("render", "composite", "write")},
+                         "render_frames": nodes["render"]["frames_computed"], "output": out})
+        identical = all((d / r["output"]).read_bytes() == (d / "out0.mp4").read_bytes() for r in rows)
+        assert all(r["render_frames"] == args.frames for r in rows), rows
+        print(f"\n1. Frames/s of a restyle (render, composite, write: {args.frames} frames at {args.size})\n")
+        print(f"{'executor':26s} {'wall s':>7s} {'frames/s':>9s} {'render s':>9s} {'composite s':>12s} {'write s':>8s}")
+        for r in rows:
+            print(f"{r['executor']:26s} {r['wall_s']:7.2f} {r['fps']:9.2f} {r['render_s']:9.2f} "
+                  f"{r['composite_s']:12.2f} {r['write_s']:8.2f}")
+        print(f"outputs of process x2 and dask x2 byte-identical to serial: {identical}")
+        result["executors"] = rows
+        result["identical"] = identical
+
+        # 2. Dask's cost per task
+        tasks16 = render_tasks(d, sets, 16)
+        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                      silence_logs=50) as cluster, distributed.Client(cluster) as client:
+            client.run(lambda: sys.path.insert(0, str(REPO)))
+            client.submit(timed_task, tasks16[0], pure=False).result()   # the worker's GL context, its caches
+            trips, inside = [], []
+            for _ in range(3):
+                t0 = time.perf_counter()
+                _, secs = client.submit(timed_task, tasks16[0], pure=False).result()
+                trips.append(time.perf_counter() - t0)
+                inside.append(secs)
+            trip, work = statistics.median(trips), statistics.median(inside)
+            noop = median_of(lambda: client.submit(nothing, 1, pure=False).result(), 30)
+            t0 = time.perf_counter()
+            client.gather(client.map(nothing, range(1000), pure=False))
+            per_task_many = (time.perf_counter() - t0) / 1000
+        overhead = trip - work
+        share = overhead / work
+        print(f"\n2. Dask's cost per task (one task of 16 render frames at {args.size}, 2 workers)\n")
+        print(f"render of the chunk in the worker   {work * 1000:9.1f} ms")
+        print(f"round trip seen by the client       {trip * 1000:9.1f} ms")
+        print(f"Dask's cost (round trip - work)     {overhead * 1000:9.1f} ms = {100 * share:.2f} % "
+              f"(target < 5 %: {'met' if share < 0.05 else 'NOT met'})")
+        print(f"an empty task, one at a time        {noop * 1000:9.1f} ms")
+        print(f"an empty task, 1000 in flight       {per_task_many * 1000:9.2f} ms each "
+              f"({1 / per_task_many:.0f} tasks/s)")
+        result["task_cost"] = {"chunk_work_s": work, "round_trip_s": trip, "overhead_s": overhead,
+                               "overhead_share": share, "empty_task_s": noop, "empty_task_in_flight_s": per_task_many}
+
+        # 3. a simulated many-worker run
+        n = args.workers
+        per = -(-args.frames // n)
+        tasks = render_tasks(d, sets, per)
+        with distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                      silence_logs=50) as cluster, distributed.Client(cluster) as client:
+            client.run(lambda: sys.path.insert(0, str(REPO)))
+            client.gather(client.map(timed_task, tasks[:n], pure=False))   # warm: contexts, caches
+            client.run(worker_stats)
+            t0 = time.perf_counter()
+            client.gather(client.map(timed_task, tasks, pure=False))
+            wall = time.perf_counter() - t0
+            stats = list(client.run(worker_stats).values())
+        tot = {k: sum(s[k] for s in stats) for k in ("read_s", "compute_s", "write_s", "frames")}
+        busy_cpu = tot["read_s"] + tot["compute_s"] + tot["write_s"]
+        worker_s = n * wall
+        print(f"\n3. Simulated run: {n} workers on {cores} cores, {per} render frames each ({len(tasks)} tasks)\n")
+        print(f"wall {wall:.2f} s = {worker_s:.1f} worker-seconds; {tot['frames']} frames")
+        for k, label in (("read_s", "reading inputs from the store"), ("compute_s", "computing (render)"),
+                         ("write_s", "encoding and storing frames")):
+            print(f"  {label:34s} {tot[k]:7.2f} CPU-s  {100 * tot[k] / worker_s:5.1f} %  "
+                  f"{1000 * tot[k] / max(1, tot['frames']):7.1f} ms/frame")
+        rest = worker_s - busy_cpu
+        print(f"  {'scheduling and waiting (for a core)':34s} {rest:7.2f} s      {100 * rest / worker_s:5.1f} %")
+        result["simulated"] = {"workers": n, "wall_s": wall, **tot, "waiting_s": rest}
+
+        # 4. on paper
+        per_frame = busy_cpu / max(1, tot["frames"])      # CPU-s a frame costs a worker (render only)
+        dask_row = rows[2]
+        other = (dask_row["composite_s"]) / args.frames    # composite: also per-frame work, on the workers
+        driver = dask_row["write_s"] / args.frames          # the one encoder, in the driver
+        work_frame = per_frame + other + overhead / 16
+        sched_fps = 16 / per_task_many
+        print("\n4. On paper: frames/s of a restyle for M machines like this one "
+              f"({cores} cores each), tasks of 16 frames\n")
+        print(f"per-frame work on the workers: render {per_frame * 1000:.0f} ms + composite {other * 1000:.0f} ms "
+              f"+ Dask {overhead / 16 * 1000:.1f} ms = {work_frame * 1000:.0f} CPU-ms")
+        print(f"driver per frame (the video encoder, serial): {driver * 1000:.0f} ms -> at most {1 / driver:.0f} frames/s")
+        print(f"scheduler: {1 / per_task_many:.0f} tasks/s -> at most {sched_fps:.0f} frames/s")
+        est = {}
+        for m in (1, 10, 100):
+            fps = 1 / max(driver, work_frame / (m * cores), 1 / sched_fps)
+            est[m] = fps
+            bound = ("the encoder" if driver >= work_frame / (m * cores) and driver * sched_fps >= 1 else
+                     "the scheduler" if 1 / sched_fps >= work_frame / (m * cores) else "the workers")
+            print(f"  M = {m:3d}: {fps:7.1f} frames/s (bound by {bound})")
+        print("assumes the store keeps up (a frame is about the size of its PNG-like blob; on a shared "
+              "folder or object store its bandwidth is the next limit) and the analysis is cached")
+        result["paper"] = {"work_per_frame_s": work_frame, "driver_per_frame_s": driver,
+                           "scheduler_fps": sched_fps, "fps": est}
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n")
+    print(f"\nwrote {out}")
+
+
+if __name__ == "__main__":
+    main()
