@@ -42,6 +42,16 @@ def t_dask_mark(t, frames: Frame, *, log: str = "", die_at: int = -1, bad_at: in
     out = frames.copy()
     out[:4, :4] = t * 10 % 256
     return out
+
+
+@node("t_dask_whole")
+def t_dask_whole(a=None, b=None, *, log: str, value: int = 1) -> dict:
+    """A whole-clip node: says where it ran; a negative value is bad input."""
+    with open(os.path.join(log, f"whole-{value}.{os.getpid()}"), "w"):
+        pass
+    if value < 0:
+        raise ValueError("a negative value")
+    return {"sum": value + (a or {}).get("sum", 0) + (b or {}).get("sum", 0)}
 '''
 
 GRAPH = """
@@ -148,3 +158,45 @@ def test_mcflow_run_executor_dask_starts_a_local_cluster(tmp_path, monkeypatch, 
     assert "dask local cluster: 2 workers" in err
     assert (tmp_path / "dask.mp4").read_bytes() == (tmp_path / "serial.mp4").read_bytes()
     assert keys(Store(tmp_path / "c1")) == keys(Store(f"file://{tmp_path / 'c2'}"))
+
+
+WHOLE = """
+mcflow: 1
+nodes:
+  a: {op: t_dask_whole, params: {log: LOG, value: 1}}
+  b: {op: t_dask_whole, params: {log: LOG, value: B}}
+  c: {op: t_dask_whole, inputs: {a: a, b: b}, params: {log: LOG, value: 100}}
+"""
+
+
+def test_independent_nodes_run_side_by_side_in_workers(cluster, tmp_path):
+    (tmp_path / "log").mkdir()
+    g = _spec.parse_graph(WHOLE.replace("LOG", json.dumps(str(tmp_path / "log"))).replace("B", "20"),
+                          ops=all_ops(), file=str(tmp_path / "w.yaml"))
+    ex = dask_executor(cluster)
+    try:
+        runner = Runner(g, Store(tmp_path / "cache"), ex)
+        rep = runner.run()
+        assert runner.value("c") == {"sum": 121}
+        assert rep.computed() == ["a", "b", "c"]
+        where = {p.name.split(".")[0]: int(p.name.split(".")[1]) for p in (tmp_path / "log").iterdir()}
+        assert where["whole-1"] != os.getpid() and where["whole-20"] != os.getpid(), "a and b ran in workers"
+        assert where["whole-100"] == os.getpid(), "c, with nothing beside it, ran here"
+        serial = Runner(g, Store(tmp_path / "serial-cache"))
+        serial.run()
+        assert keys(serial.store) == keys(runner.store)
+    finally:
+        ex.close()
+
+
+def test_a_failing_node_in_a_worker_names_the_node(cluster, tmp_path):
+    (tmp_path / "log").mkdir()
+    g = _spec.parse_graph(WHOLE.replace("LOG", json.dumps(str(tmp_path / "log"))).replace("B", "-5"),
+                          ops=all_ops(), file=str(tmp_path / "w.yaml"))
+    ex = dask_executor(cluster)
+    try:
+        with pytest.raises(RunError, match=r"node 'b' \(t_dask_whole\): a negative value"):
+            Runner(g, Store(tmp_path / "cache"), ex).run()
+    finally:
+        ex.close()
+    assert len(glob.glob(str(tmp_path / "log" / "whole--5.*"))) == 1, "not retried"
