@@ -48,10 +48,11 @@ ENV = dict(os.environ)
 def mcflow_run(cwd: Path, cache: str, *args: str) -> tuple[float, dict]:
     """Wall seconds of one `mcflow run g.yaml ARGS` process on cache folder ``cache``, and its report."""
     t0 = time.perf_counter()
+    report = f"report-{cache}.json"   # one per cache: a report is the file of the cache that wrote it
     subprocess.run([sys.executable, "-m", "mcflow", "run", "g.yaml", "-q", "--cache", cache,
-                    "--report", "r.json", *args], cwd=cwd, check=True, env=ENV)
+                    "--report", report, *args], cwd=cwd, check=True, env=ENV)
     wall = time.perf_counter() - t0
-    return wall, json.loads((cwd / "r.json").read_text())
+    return wall, json.loads((cwd / report).read_text())
 
 
 def timed_task(task):
@@ -73,18 +74,17 @@ def worker_stats():
     return frame_stats(reset=True)
 
 
-def render_tasks(d: Path, sets: list[str], per_task: int):
-    """The render node's frames as tasks of ``per_task`` frames (its inputs are cached in d/cache0)."""
+def node_tasks(d: Path, sets: list[str], node: str, per_task: int):
+    """Per-frame node ``node``'s frames as tasks of ``per_task`` frames (its inputs are cached in d/cache0)."""
     from mcflow import load_graph
     from mcflow.engine.run import Runner
     from mcflow.engine.store import Store
 
     graph = load_graph(d / "g.yaml", sets)
     runner = Runner(graph, Store(d / "cache0"))
-    upstream = [n for n in graph.order if n not in ("render", "composite", "write")]
-    runner.run(upstream)
-    planned = runner.plan("render", runner.data)
-    [one] = runner.frame_tasks("render", planned, [0])
+    runner.run([src for src in graph.nodes[node].inputs.values()])
+    planned = runner.plan(node, runner.data)
+    [one] = runner.frame_tasks(node, planned, [0])
     n = len(planned.frame_keys)
     frames = [(t, *planned.frame_params[t]) for t in range(n)]
     return [dataclasses.replace(one, frames=tuple(frames[i:i + per_task])) for i in range(0, n, per_task)]
@@ -129,26 +129,33 @@ def main() -> None:
             out = f"out{i}.mp4"
             wall, rep = mcflow_run(d, f"cache{i + 1}", *set_args, "--set", "style.streak.width=9", "-o", out, *extra)
             nodes = rep["nodes"]
+            outside = wall - sum(v["seconds"] for v in nodes.values())   # start-up: the interpreter, a cluster
             rows.append({"executor": name, "wall_s": round(wall, 2), "fps": round(args.frames / wall, 2),
+                         "outside_nodes_s": round(outside, 2),
                          **{f"{n}_s": round(nodes[n]["seconds"], 2) for n in ("render", "composite", "write")},
                          "render_frames": nodes["render"]["frames_computed"], "output": out})
         identical = all((d / r["output"]).read_bytes() == (d / "out0.mp4").read_bytes() for r in rows)
         assert all(r["render_frames"] == args.frames for r in rows), rows
         print(f"\n1. Frames/s of a restyle (render, composite, write: {args.frames} frames at {args.size})\n")
-        print(f"{'executor':26s} {'wall s':>7s} {'frames/s':>9s} {'render s':>9s} {'composite s':>12s} {'write s':>8s}")
+        print(f"{'executor':26s} {'wall s':>7s} {'frames/s':>9s} {'render s':>9s} {'composite s':>12s} {'write s':>8s} "
+              f"{'outside nodes s':>16s}")
         for r in rows:
             print(f"{r['executor']:26s} {r['wall_s']:7.2f} {r['fps']:9.2f} {r['render_s']:9.2f} "
-                  f"{r['composite_s']:12.2f} {r['write_s']:8.2f}")
+                  f"{r['composite_s']:12.2f} {r['write_s']:8.2f} {r['outside_nodes_s']:16.2f}")
+        print("(node seconds from --report; streamed, serial's overlap, so 'outside nodes' can be below 0; "
+              "the rest is start-up: the interpreter and imports, and for dask the local cluster)")
         print(f"outputs of process x2 and dask x2 byte-identical to serial: {identical}")
         result["executors"] = rows
         result["identical"] = identical
 
         # 2. Dask's cost per task
-        tasks16 = render_tasks(d, sets, 16)
+        tasks16 = node_tasks(d, sets, "render", 16)
         with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                                       silence_logs=50) as cluster, distributed.Client(cluster) as client:
             client.run(lambda: sys.path.insert(0, str(REPO)))
+            t0 = time.perf_counter()
             client.submit(timed_task, tasks16[0], pure=False).result()   # the worker's GL context, its caches
+            cold = time.perf_counter() - t0
             trips, inside = [], []
             for _ in range(3):
                 t0 = time.perf_counter()
@@ -161,68 +168,85 @@ def main() -> None:
             client.gather(client.map(nothing, range(1000), pure=False))
             per_task_many = (time.perf_counter() - t0) / 1000
         overhead = trip - work
+        warm_up = cold - trip
         share = overhead / work
         print(f"\n2. Dask's cost per task (one task of 16 render frames at {args.size}, 2 workers)\n")
         print(f"render of the chunk in the worker   {work * 1000:9.1f} ms")
         print(f"round trip seen by the client       {trip * 1000:9.1f} ms")
         print(f"Dask's cost (round trip - work)     {overhead * 1000:9.1f} ms = {100 * share:.2f} % "
               f"(target < 5 %: {'met' if share < 0.05 else 'NOT met'})")
+        print(f"a fresh worker's first task, more   {warm_up * 1000:9.1f} ms (imports, GL context, inputs read)")
         print(f"an empty task, one at a time        {noop * 1000:9.1f} ms")
         print(f"an empty task, 1000 in flight       {per_task_many * 1000:9.2f} ms each "
               f"({1 / per_task_many:.0f} tasks/s)")
         result["task_cost"] = {"chunk_work_s": work, "round_trip_s": trip, "overhead_s": overhead,
-                               "overhead_share": share, "empty_task_s": noop, "empty_task_in_flight_s": per_task_many}
+                               "overhead_share": share, "empty_task_s": noop, "empty_task_in_flight_s": per_task_many,
+                               "first_task_extra_s": warm_up}
 
         # 3. a simulated many-worker run
         n = args.workers
         per = -(-args.frames // n)
-        tasks = render_tasks(d, sets, per)
+        jobs = {node: node_tasks(d, sets, node, per) for node in ("render", "composite")}
+        stats, walls = {}, {}
         with distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                                       silence_logs=50) as cluster, distributed.Client(cluster) as client:
             client.run(lambda: sys.path.insert(0, str(REPO)))
-            client.gather(client.map(timed_task, tasks[:n], pure=False))   # warm: contexts, caches
-            client.run(worker_stats)
-            t0 = time.perf_counter()
-            client.gather(client.map(timed_task, tasks, pure=False))
-            wall = time.perf_counter() - t0
-            stats = list(client.run(worker_stats).values())
-        tot = {k: sum(s[k] for s in stats) for k in ("read_s", "compute_s", "write_s", "frames")}
-        busy_cpu = tot["read_s"] + tot["compute_s"] + tot["write_s"]
-        worker_s = n * wall
-        print(f"\n3. Simulated run: {n} workers on {cores} cores, {per} render frames each ({len(tasks)} tasks)\n")
-        print(f"wall {wall:.2f} s = {worker_s:.1f} worker-seconds; {tot['frames']} frames")
-        for k, label in (("read_s", "reading inputs from the store"), ("compute_s", "computing (render)"),
+            for node, tasks in jobs.items():
+                client.gather(client.map(timed_task, tasks, pure=False))   # warm: contexts, caches
+                client.run(worker_stats)
+                t0 = time.perf_counter()
+                client.gather(client.map(timed_task, tasks, pure=False))
+                walls[node] = time.perf_counter() - t0
+                got = list(client.run(worker_stats).values())
+                stats[node] = {k: sum(s[k] for s in got) for k in ("read_s", "compute_s", "write_s", "frames")}
+        print(f"\n3. Simulated run: {n} workers on {cores} cores, {per} frames each, render then composite\n")
+        print(f"{'':36s} {'render':>16s} {'composite':>16s}")
+        for k, label in (("read_s", "reading inputs from the store"), ("compute_s", "computing"),
                          ("write_s", "encoding and storing frames")):
-            print(f"  {label:34s} {tot[k]:7.2f} CPU-s  {100 * tot[k] / worker_s:5.1f} %  "
-                  f"{1000 * tot[k] / max(1, tot['frames']):7.1f} ms/frame")
-        rest = worker_s - busy_cpu
-        print(f"  {'scheduling and waiting (for a core)':34s} {rest:7.2f} s      {100 * rest / worker_s:5.1f} %")
-        result["simulated"] = {"workers": n, "wall_s": wall, **tot, "waiting_s": rest}
+            print(f"  {label:34s} " + " ".join(f"{1000 * stats[nd][k] / max(1, stats[nd]['frames']):8.1f} ms "
+                                             f"{100 * stats[nd][k] / (n * walls[nd]):4.1f}%" for nd in jobs))
+        rest = {nd: n * walls[nd] - sum(stats[nd][k] for k in ("read_s", "compute_s", "write_s")) for nd in jobs}
+        print(f"  {'scheduling and waiting (for a core)':34s} " + " ".join(
+            f"{'':8s}    {100 * rest[nd] / (n * walls[nd]):4.1f}%" for nd in jobs))
+        print(f"  {'wall':34s} " + " ".join(f"{walls[nd]:8.2f} s      " for nd in jobs))
+        print("  (CPU ms per frame, and the share of the workers' wall time; with more workers than cores the rest "
+              "is mostly waiting for a core)")
+        result["simulated"] = {"workers": n, "walls_s": walls, "stats": stats}
 
         # 4. on paper
-        per_frame = busy_cpu / max(1, tot["frames"])      # CPU-s a frame costs a worker (render only)
+        cpu_frame = sum(stats[nd][k] for nd in jobs for k in ("read_s", "compute_s", "write_s")) / args.frames
+        per_task = overhead + 0   # Dask's own cost per task (measured with 2 workers)
         dask_row = rows[2]
-        other = (dask_row["composite_s"]) / args.frames    # composite: also per-frame work, on the workers
-        driver = dask_row["write_s"] / args.frames          # the one encoder, in the driver
-        work_frame = per_frame + other + overhead / 16
-        sched_fps = 16 / per_task_many
-        print("\n4. On paper: frames/s of a restyle for M machines like this one "
-              f"({cores} cores each), tasks of 16 frames\n")
-        print(f"per-frame work on the workers: render {per_frame * 1000:.0f} ms + composite {other * 1000:.0f} ms "
-              f"+ Dask {overhead / 16 * 1000:.1f} ms = {work_frame * 1000:.0f} CPU-ms")
-        print(f"driver per frame (the video encoder, serial): {driver * 1000:.0f} ms -> at most {1 / driver:.0f} frames/s")
-        print(f"scheduler: {1 / per_task_many:.0f} tasks/s -> at most {sched_fps:.0f} frames/s")
+        encoder = dask_row["write_s"] / args.frames     # the one encoder, in the driver
+        fixed = 2 * warm_up                             # each per-frame node warms every worker once
+        sched = 1 / per_task_many                       # tasks/s the scheduler passes
+
+        def wall(frames: int, machines: int) -> float:
+            tasks = 2 * -(-frames // 16)
+            work = frames * cpu_frame / (machines * cores) + tasks * per_task / (machines * cores)
+            return max(work, tasks / sched) + fixed + frames * encoder
+
+        model_1 = wall(args.frames, 1)
+        measured_1 = dask_row["render_s"] + dask_row["composite_s"] + dask_row["write_s"]
+        print("\n4. On paper: frames/s of a restyle (render, composite, write) on M machines like this one "
+              f"({cores} cores each; tasks of 16 frames)\n")
+        print(f"per-frame CPU on the workers {cpu_frame * 1000:.0f} ms (render and composite: reads, work, stores); "
+              f"Dask {per_task * 1000:.1f} ms a task; a fresh worker's first task {warm_up:.2f} s more, per node")
+        print(f"the encoder, in the driver: {encoder * 1000:.0f} ms a frame, so never more than {1 / encoder:.0f} frames/s; "
+              f"the scheduler: {sched:.0f} tasks/s")
+        print(f"check, M = 1, {args.frames} frames: the model gives {model_1:.1f} s; the dask x2 run took "
+              f"{measured_1:.1f} s in those nodes")
         est = {}
+        print(f"\n{'machines':>9s} " + " ".join(f"{f'{f} frames':>12s}" for f in (args.frames, 300, 3000)))
         for m in (1, 10, 100):
-            fps = 1 / max(driver, work_frame / (m * cores), 1 / sched_fps)
-            est[m] = fps
-            bound = ("the encoder" if driver >= work_frame / (m * cores) and driver * sched_fps >= 1 else
-                     "the scheduler" if 1 / sched_fps >= work_frame / (m * cores) else "the workers")
-            print(f"  M = {m:3d}: {fps:7.1f} frames/s (bound by {bound})")
-        print("assumes the store keeps up (a frame is about the size of its PNG-like blob; on a shared "
-              "folder or object store its bandwidth is the next limit) and the analysis is cached")
-        result["paper"] = {"work_per_frame_s": work_frame, "driver_per_frame_s": driver,
-                           "scheduler_fps": sched_fps, "fps": est}
+            est[m] = {f: f / wall(f, m) for f in (args.frames, 300, 3000)}
+            print(f"{m:9d} " + " ".join(f"{est[m][f]:8.1f} f/s" for f in (args.frames, 300, 3000)))
+        print("(assumes the store keeps up: a frame is a few hundred KB each way; on a shared folder or object "
+              "store its bandwidth is the next limit; the analysis is cached)")
+        result["paper"] = {"cpu_per_frame_s": cpu_frame, "dask_per_task_s": per_task, "encoder_per_frame_s": encoder,
+                           "first_task_extra_s": warm_up, "scheduler_tasks_per_s": sched,
+                           "model_m1_s": model_1, "measured_m1_s": measured_1,
+                           "fps": {str(m): {str(f): v for f, v in e.items()} for m, e in est.items()}}
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")

@@ -68,6 +68,12 @@ def run(args) -> int:
     except ValueError as e:   # no scheduler at that address, dask missing
         raise UserError(str(e)) from None
     try:
+        if hasattr(executor, "check_store"):   # a cluster: every worker must reach the cache
+            store.claim()
+            try:
+                executor.check_store(str(store.root))
+            except ValueError as e:
+                raise UserError(str(e)) from None
         helpers = 1 if executor.shares_process and args.jobs > 1 else 0   # a second core for streamed renders
         report = Runner(graph, store, executor, progress=not args.quiet and sys.stderr.isatty(),
                         helpers=helpers).run(also_writes=also)

@@ -82,6 +82,18 @@ class DaskExecutor:
         say(f"dask {where}: {len(workers)} workers, {self.jobs} threads; "
             + (f"dashboard {link}" if link else "no dashboard (pip install bokeh for one)"))
 
+    def check_store(self, root: str) -> None:
+        """Refuse a cache some worker cannot read: the tasks would find none of their inputs."""
+        try:
+            seen = self.client.run(_sees_cache, root)
+        except Exception as e:   # mcflow missing on a worker, a worker that cannot run it
+            raise ValueError(f"the Dask workers cannot open the cache {root}: {type(e).__name__}: {e}") from None
+        blind = sorted(w for w, ok in seen.items() if not ok)
+        if blind:
+            raise ValueError(f"the cache {root} is not visible from {len(blind)} of {len(seen)} Dask workers "
+                             f"(e.g. {blind[0]}): put it where every worker reaches it, a shared folder at the "
+                             f"same path or an fsspec URL (--cache s3://BUCKET/PATH)")
+
     def dashboard(self) -> str | None:
         """The dashboard's address, where the scheduler serves one."""
         try:
@@ -129,3 +141,10 @@ def _what(item) -> str:
     if not frames:
         return "a task"
     return f"frame {frames[0]}" if len(frames) == 1 else f"frames {frames[0]}-{frames[-1]}"
+
+
+def _sees_cache(root: str) -> bool:
+    """In a worker: whether the cache at ``root`` is there (its marker written by the run that uses it)."""
+    from .store import Store
+
+    return Store(root).is_cache()

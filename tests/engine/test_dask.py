@@ -200,3 +200,25 @@ def test_a_failing_node_in_a_worker_names_the_node(cluster, tmp_path):
     finally:
         ex.close()
     assert len(glob.glob(str(tmp_path / "log" / "whole--5.*"))) == 1, "not retried"
+
+
+def test_a_cache_the_workers_cannot_see_is_refused(cluster, tmp_path):
+    ex = dask_executor(cluster)
+    try:
+        here_only = Store(f"memory://mcflow-test-{os.getpid()}")   # lives in this process alone
+        here_only.claim()
+        with pytest.raises(ValueError, match="not visible from 2 of 2 Dask workers"):
+            ex.check_store(str(here_only.root))
+        shared = Store(tmp_path / "cache")
+        shared.claim()
+        ex.check_store(str(shared.root))
+    finally:
+        ex.close()
+
+
+def test_the_cli_refuses_a_memory_cache_for_workers(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "demo", "-q", "--executor", "dask", "--cache", "memory://mcflow-cli-test"]) == 2
+    assert "lives in this process's memory" in capsys.readouterr().err
+    assert main(["run", "demo", "-q", "--scheduler", "tcp://127.0.0.1:1"]) == 2
+    assert "--scheduler tcp://127.0.0.1:1 is for --executor dask" in capsys.readouterr().err
