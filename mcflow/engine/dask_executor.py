@@ -127,6 +127,13 @@ class DaskExecutor:
         done, _ = distributed.wait(futures, return_when="FIRST_COMPLETED")
         return [f for f in futures if f in done]
 
+    def cancel(self, futures: list) -> None:
+        """Stop tasks no longer wanted (a run that failed or was interrupted)."""
+        try:
+            self.client.cancel(futures)
+        except Exception:   # a client already closing
+            pass
+
     def close(self, cancel: bool = False) -> None:
         for thing in (getattr(self, "client", None), self.cluster):
             if thing is not None:

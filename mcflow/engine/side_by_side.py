@@ -78,14 +78,22 @@ def can_submit(runner, name: str) -> bool:
 
 def run_side_by_side(runner, names: list[str], report) -> None:
     """Run ``names`` (in topological order) with every independent miss in flight at once."""
+    running: dict[Any, tuple[str, Any, float]] = {}   # future -> (node, its plan, start time)
+    try:
+        _loop(runner, names, report, running)
+    except BaseException:   # a failing node, Ctrl-C: the tasks still in flight are not wanted
+        runner.executor.cancel(list(running))
+        raise
+
+
+def _loop(runner, names: list[str], report, running: dict) -> None:
     executor = runner.executor
     pending = list(names)
-    running: dict[Any, tuple[str, Any, float]] = {}   # future -> (node, its plan, start time)
+    missed: set[str] = set()   # planned, not in the cache: computed here or in a worker
 
     def ready(name: str) -> bool:
         return all(src in runner.data for src in runner.graph.nodes[name].inputs.values())
 
-    missed: set[str] = set()   # planned, not in the cache: computed here or in a worker
     while pending or running:
         started = False
         for name in [n for n in pending if ready(n) and n not in missed]:
