@@ -3,6 +3,7 @@ frame failing the run once, the cache on a file:// URL through fsspec."""
 
 from __future__ import annotations
 
+import contextlib
 import glob
 import json
 import os
@@ -100,10 +101,21 @@ def keys(store: Store) -> dict[str, str]:
     return out
 
 
-def dask_executor(cluster):
+@contextlib.contextmanager
+def on_dask(cluster):
+    """A Dask executor on the module's cluster, closed after the block."""
     from mcflow.engine.executors import make_executor
 
-    return make_executor("dask", 2, cluster.scheduler_address)
+    ex = make_executor("dask", 2, cluster.scheduler_address)
+    try:
+        yield ex
+    finally:
+        ex.close()
+
+
+def failing_run(cluster, graph_, root, match: str) -> None:
+    with on_dask(cluster) as ex, pytest.raises(RunError, match=match):
+        Runner(graph_, Store(root), ex).run()
 
 
 def test_a_graph_on_dask_matches_the_serial_run_byte_for_byte(cluster, tmp_path, capsys):
@@ -111,12 +123,9 @@ def test_a_graph_on_dask_matches_the_serial_run_byte_for_byte(cluster, tmp_path,
     g, _ = graph(tmp_path, "serial", log=False)
     Runner(g, serial_store).run()
     g, _ = graph(tmp_path, "dask", log=False)
-    ex = dask_executor(cluster)
     dask_store = Store(f"file://{tmp_path / 'dask-cache'}")   # the cache through fsspec
-    try:
+    with on_dask(cluster) as ex:
         rep = Runner(g, dask_store, ex).run()
-    finally:
-        ex.close()
     assert rep.nodes["mark"].frames_computed == 24
     assert (tmp_path / "dask.mp4").read_bytes() == (tmp_path / "serial.mp4").read_bytes()
     assert keys(dask_store) == keys(serial_store)
@@ -127,11 +136,8 @@ def test_a_worker_killed_mid_run_is_retried_and_the_output_is_the_same(cluster, 
     g, _ = graph(tmp_path, "serial")
     Runner(g, Store(tmp_path / "serial-cache")).run()
     g, log = graph(tmp_path, "dask", die=9)
-    ex = dask_executor(cluster)
-    try:
+    with on_dask(cluster) as ex:
         Runner(g, Store(tmp_path / "dask-cache"), ex).run()
-    finally:
-        ex.close()
     assert (log / "died").exists(), "a worker died on frame 9"
     assert len(glob.glob(str(log / "9.*"))) == 2, "frame 9 ran again after its worker died"
     assert (tmp_path / "dask.mp4").read_bytes() == (tmp_path / "serial.mp4").read_bytes()
@@ -139,12 +145,7 @@ def test_a_worker_killed_mid_run_is_retried_and_the_output_is_the_same(cluster, 
 
 def test_a_bad_frame_fails_the_run_once_naming_node_and_frame(cluster, tmp_path):
     g, log = graph(tmp_path, "dask", bad=13)
-    ex = dask_executor(cluster)
-    try:
-        with pytest.raises(RunError, match=r"node 'mark' \(t_dask_mark\): frame 13: this frame's input is bad"):
-            Runner(g, Store(tmp_path / "dask-cache"), ex).run()
-    finally:
-        ex.close()
+    failing_run(cluster, g, tmp_path / "dask-cache", r"node 'mark' \(t_dask_mark\): frame 13: this frame's input is bad")
     assert len(glob.glob(str(log / "13.*"))) == 1, "a task that raised is not retried"
 
 
@@ -169,12 +170,15 @@ nodes:
 """
 
 
-def test_independent_nodes_run_side_by_side_in_workers(cluster, tmp_path):
+def whole_graph(tmp_path, b: int):
     (tmp_path / "log").mkdir()
-    g = _spec.parse_graph(WHOLE.replace("LOG", json.dumps(str(tmp_path / "log"))).replace("B", "20"),
-                          ops=all_ops(), file=str(tmp_path / "w.yaml"))
-    ex = dask_executor(cluster)
-    try:
+    return _spec.parse_graph(WHOLE.replace("LOG", json.dumps(str(tmp_path / "log"))).replace("B", str(b)),
+                             ops=all_ops(), file=str(tmp_path / "w.yaml"))
+
+
+def test_independent_nodes_run_side_by_side_in_workers(cluster, tmp_path):
+    g = whole_graph(tmp_path, 20)
+    with on_dask(cluster) as ex:
         runner = Runner(g, Store(tmp_path / "cache"), ex)
         rep = runner.run()
         assert runner.value("c") == {"sum": 121}
@@ -185,26 +189,15 @@ def test_independent_nodes_run_side_by_side_in_workers(cluster, tmp_path):
         serial = Runner(g, Store(tmp_path / "serial-cache"))
         serial.run()
         assert keys(serial.store) == keys(runner.store)
-    finally:
-        ex.close()
 
 
 def test_a_failing_node_in_a_worker_names_the_node(cluster, tmp_path):
-    (tmp_path / "log").mkdir()
-    g = _spec.parse_graph(WHOLE.replace("LOG", json.dumps(str(tmp_path / "log"))).replace("B", "-5"),
-                          ops=all_ops(), file=str(tmp_path / "w.yaml"))
-    ex = dask_executor(cluster)
-    try:
-        with pytest.raises(RunError, match=r"node 'b' \(t_dask_whole\): a negative value"):
-            Runner(g, Store(tmp_path / "cache"), ex).run()
-    finally:
-        ex.close()
+    failing_run(cluster, whole_graph(tmp_path, -5), tmp_path / "cache", r"node 'b' \(t_dask_whole\): a negative value")
     assert len(glob.glob(str(tmp_path / "log" / "whole--5.*"))) == 1, "not retried"
 
 
 def test_a_cache_the_workers_cannot_see_is_refused(cluster, tmp_path):
-    ex = dask_executor(cluster)
-    try:
+    with on_dask(cluster) as ex:
         here_only = Store(f"memory://mcflow-test-{os.getpid()}")   # lives in this process alone
         here_only.claim()
         with pytest.raises(ValueError, match="not visible from 2 of 2 Dask workers"):
@@ -212,8 +205,6 @@ def test_a_cache_the_workers_cannot_see_is_refused(cluster, tmp_path):
         shared = Store(tmp_path / "cache")
         shared.claim()
         ex.check_store(str(shared.root))
-    finally:
-        ex.close()
 
 
 def test_the_cli_refuses_a_memory_cache_for_workers(tmp_path, monkeypatch, capsys):

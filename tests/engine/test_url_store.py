@@ -14,13 +14,7 @@ from mcflow.engine.worker import forget_values
 from mcflow import spec as _spec
 from mcflow.nodes import all_ops
 
-CHAIN = """
-mcflow: 1
-nodes:
-  num:  {op: t_num, params: {value: 11}}
-  tens: {op: t_tens, inputs: {num: num}}
-  sum:  {op: t_sum, inputs: {a: tens}}
-"""
+from tests.engine.test_store import CHAIN
 
 
 @pytest.fixture(params=["memory", "file"])
