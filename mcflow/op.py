@@ -110,7 +110,7 @@ class Style:
 
 
 class Checkpoint:
-    """Annotation: the engine injects partial results (``get``/``put(name)``, ``put_blob``) to resume."""
+    """Annotation: the engine injects partial results (``get``/``put(name)``, ``put_blob``) to resume; ``map`` runs parts in workers."""
 
 
 class Code(str):

@@ -246,8 +246,10 @@ class Runner(Planner):
                 for i in op.inputs]
 
     def _run_whole(self, name: str, op: Op, planned: Planned, rep: NodeReport, report: Report) -> None:
-        checkpoints = Checkpoints(self.store, planned.key)
-        out, said, read = self.call_whole(name, self._inputs(name, op), planned.params, planned.style, checkpoints)
+        spec, args = self.graph.nodes[name], self._inputs(name, op)
+        digests = tuple(self.data[spec.inputs[i.name]] if i.name in spec.inputs else "" for i in op.inputs)
+        checkpoints = Checkpoints(self.store, planned.key, executor=self.executor, inputs=digests, values=args)
+        out, said, read = self.call_whole(name, args, planned.params, planned.style, checkpoints)
         self.keep_whole(name, planned, out, said, read, rep, report)
         checkpoints.clear()
 

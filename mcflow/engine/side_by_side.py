@@ -56,7 +56,7 @@ def compute_whole(task: WholeTask) -> tuple[str, tuple, list[str], list[str]]:
     importlib.import_module(task.module)
     op = REGISTRY[task.op]
     args = [load_value(store, h) if h else None for h in task.inputs]
-    checkpoints = Checkpoints(store, task.key)
+    checkpoints = Checkpoints(store, task.key, values=args)   # its parts run here, in this worker
     injected = {"style": task.style, "progress": ProgressFactory(enabled=False).bind(task.node),
                 "checkpoint": checkpoints, "code": task.code}
     kwargs = dict(task.params)

@@ -123,9 +123,32 @@ class Checkpoints:
     records once the node's result is stored.
     """
 
-    def __init__(self, store: Store, key: str):
+    def __init__(self, store: Store, key: str, *, executor=None, inputs: tuple[str, ...] = (), values=()):
         self.store, self.key = store, key
         self._names: set[str] = set()
+        # For map: the run's executor, and the node's inputs as data hashes ("" unwired) and as values.
+        self.executor, self.inputs, self.values = executor, tuple(inputs), list(values)
+
+    def map(self, fn, items) -> list:
+        """``fn(item, *the node's inputs)`` for each item, in order: one task each on the run's worker
+        processes where it has them (a process pool, a Dask cluster; a task reads the inputs from the
+        store), else here.  ``fn`` must be a module-level function.  What it says (warnings) and
+        reads (:func:`mcflow.reads.note_read`) count as the node's own."""
+        from ..log import warn
+        from ..reads import note_read
+
+        items = list(items)
+        if self.executor is None or self.executor.shares_process or len(items) < 2:
+            return [fn(item, *self.values) for item in items]
+        out = []
+        tasks = [PartTask(str(self.store.root), fn, item, self.inputs) for item in items]
+        for value, said, read in self.executor.map(compute_part, tasks):
+            for message in said:
+                warn(message)
+            for path in read:
+                note_read(path)
+            out.append(value)
+        return out
 
     def _key(self, name: str) -> str:
         from ..hashing import hash_struct
@@ -161,3 +184,26 @@ class Checkpoints:
         for name in self._names:
             self.store.drop_record(self._key(name))
         self._names.clear()
+
+
+@dataclass(frozen=True)
+class PartTask:
+    """One part of a whole-clip node (see :meth:`Checkpoints.map`): ``fn(item, *inputs)``."""
+
+    root: str
+    fn: Any
+    item: Any
+    inputs: tuple[str, ...]
+
+
+def compute_part(task: PartTask):
+    """In a worker: (the part's value, the warnings it said, the files it read)."""
+    from ..log import collect
+    from ..reads import collect_reads
+
+    store = Store(task.root)
+    set_active_store(store)
+    values = [load_value(store, h) if h else None for h in task.inputs]
+    with collect() as said, collect_reads() as read:
+        value = task.fn(task.item, *values)
+    return value, list(said), sorted(read)

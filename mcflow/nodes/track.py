@@ -42,4 +42,13 @@ def track(frames: Frames, camera: Camera, *, outlines: File | dict | None = None
     out = load_outlines(outlines, names=names, frame=frame, image_size=size, clip_frames=len(frames), parents=parents)
     return track_clip(frames, camera.homographies, dict(out.features), out.frame,
                       fps=float(Fraction(info.get("fps") or "30/1")), shrink_wrap=shrink_wrap, points=points,
-                      threshold=threshold, progress=progress, checkpoint=checkpoint, parents=out.parents, flow=flow)
+                      threshold=threshold, progress=progress, checkpoint=checkpoint, parents=out.parents, flow=flow,
+                      fanout=(lambda jobs: checkpoint.map(track_one, jobs)) if hasattr(checkpoint, "map") else None)
+
+
+def track_one(job, frames: Frames, camera: Camera):
+    """One feature of the clip, tracked where ``checkpoint.map`` runs it (a worker): the node's inputs
+    come after the job."""
+    from ..vision.pipeline import track_feature
+
+    return track_feature(frames, camera.homographies, job)

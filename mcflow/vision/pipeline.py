@@ -3,6 +3,9 @@ from that evidence is the ``depth`` node's, :mod:`mcflow.depth`)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
 from .claims import shared_claims
@@ -43,9 +46,37 @@ class KeptFrames:
         return got
 
 
+@dataclass(frozen=True)
+class FeatureJob:
+    """One feature to track on its own, from its outline in frame ``frame`` (``carrier``: its parent's track)."""
+
+    name: str
+    outline: np.ndarray
+    frame: int
+    carrier: Any
+    shrink_wrap: bool
+    points: str
+    threshold: float
+    flow: bool
+
+
+def track_feature(frames, homographies: np.ndarray, job: FeatureJob, progress=None) -> tuple[Any, dict | None]:
+    """Track one feature (see :func:`track_clip`): its FeatureTrack, and the record a re-track resumes from."""
+    frames = frames if isinstance(frames, KeptFrames) else KeptFrames(frames)
+    first = frames.get(job.frame)
+    poly = wrap(first, job.outline) if job.shrink_wrap else np.asarray(job.outline, np.float32)
+    record: dict = {}
+    carriers = {job.name: job.carrier} if job.carrier is not None else None
+    track = track_features(frames, homographies, {job.name: poly}, job.frame, points=job.points,
+                           threshold=job.threshold, progress=progress, carriers=carriers, record=record,
+                           flow=job.flow)[job.name]
+    return track, record.get(job.name)
+
+
 def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray], frame: int = 0, *,
                fps: float = 30.0, shrink_wrap: bool = True, points: str = "harris", threshold: float = 0.5,
-               progress=None, checkpoint=None, parents: dict[str, str] | None = None, flow: bool = False) -> TrackSet:
+               progress=None, checkpoint=None, parents: dict[str, str] | None = None, flow: bool = False,
+               fanout=None) -> TrackSet:
     """Track the outlined features through a clip and gather who occludes whom (Sec. 3.1-3.2).
 
     Parameters
@@ -67,6 +98,8 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
         it had finished.
     parents : ``{part: parent}`` (:mod:`.parts`): parents are tracked first, and carry their parts.
     flow : measure poorly matching features by the dense flow too (:func:`.tracker.track_features`).
+    fanout : optional ``fanout(jobs) -> [track_feature(...) per job]`` run elsewhere (on workers): the
+        features that do not wait for a parent are tracked at once; the results are the same.
 
     Returns
     -------
@@ -82,7 +115,7 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
 
     records: dict = {}   # each feature's frames as first tracked, to resume a re-track from
 
-    def track_one(name, avoid=None):
+    def track_one(name, avoid):
         poly = wrap(first, outlines[name]) if shrink_wrap else np.asarray(outlines[name], np.float32)
         carrier = {name: feats[parents[name]]} if name in parents else None
         resume = {name: records[name]} if avoid and name in records else None
@@ -90,21 +123,33 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
                               progress=progress, carriers=carrier, avoid=avoid,
                               record=None if avoid else records, resume=resume, flow=flow)[name]
 
-    feats = {}
-    for name in tracking_order(outlines, parents):
-        done = checkpoint.get(f"feature {name}") if checkpoint is not None else None
-        if done is None:
-            done = track_one(name)
+    feats: dict = {}
+    order = tracking_order(outlines, parents)
+    while len(feats) < len(order):   # the features whose parents are tracked (all, but for parts), at once
+        level = [n for n in order if n not in feats and (n not in parents or parents[n] in feats)]
+        jobs = []
+        for name in level:
+            done = checkpoint.get(f"feature {name}") if checkpoint is not None else None
+            if done is not None:
+                feats[name] = done
+            else:
+                jobs.append(FeatureJob(name, np.asarray(outlines[name]), frame, feats.get(parents.get(name)),
+                                       shrink_wrap, points, threshold, flow))
+        ran = fanout(jobs) if fanout is not None and len(jobs) > 1 else \
+            [track_feature(frames, homographies, job, progress) for job in jobs]
+        for job, (done, record) in zip(jobs, ran):
+            if record is not None:
+                records[job.name] = record
             if checkpoint is not None:
-                checkpoint.put(f"feature {name}", done)
-        feats[name] = done
+                checkpoint.put(f"feature {job.name}", done)
+            feats[job.name] = done
     feats = {n: feats[n] for n in outlines}   # the user's order
     evidence = occlusion_evidence(frames, homographies, feats, progress=progress)
     to_whom: dict[str, set] = {}
     gave_way = shared_claims(feats, _in_front(evidence), parents, to_whom)
     retrack = [n for n in outlines if gave_way[n].sum() >= RETRACK]
     for name in retrack:   # it slid onto another's pixels: tracked again, kept off them
-        feats[name] = track_one(name, avoid={o: feats[o] for o in sorted(to_whom[name])})
+        feats[name] = track_one(name, {o: feats[o] for o in sorted(to_whom[name])})
     if retrack:
         evidence = occlusion_evidence(frames, homographies, feats, progress=progress)
         gave_way = shared_claims(feats, _in_front(evidence), parents)

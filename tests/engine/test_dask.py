@@ -213,3 +213,38 @@ def test_the_cli_refuses_a_memory_cache_for_workers(tmp_path, monkeypatch, capsy
     assert "lives in this process's memory" in capsys.readouterr().err
     assert main(["run", "demo", "-q", "--scheduler", "tcp://127.0.0.1:1"]) == 2
     assert "--scheduler tcp://127.0.0.1:1 is for --executor dask" in capsys.readouterr().err
+
+
+TRACK = """
+mcflow: 1
+nodes:
+  source: {op: synthetic, params: {scene: crossing, width: 160, height: 96, frames: 20, seed: 4}}
+  camera: {op: camera, inputs: {frames: source}}
+  track:  {op: track, inputs: {frames: source, camera: camera}}
+"""
+
+
+@pytest.mark.parametrize("kind", ["dask", "process"])
+def test_features_are_tracked_in_workers_with_the_serial_result(cluster, tmp_path, kind):
+    from mcflow.engine.executors import make_executor
+
+    g = _spec.parse_graph(TRACK, ops=all_ops(), file=str(tmp_path / "t.yaml"))
+    serial = Runner(g, Store(tmp_path / "serial-cache"))
+    serial.run()
+    ex = make_executor(kind, 2, cluster.scheduler_address if kind == "dask" else None)
+    ran = []
+    real_map = ex.map
+
+    def counted(fn, items):
+        items = list(items)
+        ran.append((fn.__name__, len(items)))
+        return real_map(fn, items)
+    ex.map = counted
+    try:
+        runner = Runner(g, Store(tmp_path / "dask-cache"), ex)
+        runner.run()
+    finally:
+        ex.close()
+    assert ("compute_part", 2) in ran, f"both balls tracked as tasks of their own: {ran}"
+    assert runner.data["track"] == serial.data["track"], "the same tracks, byte for byte"
+    assert len(runner.value("track").features) == 2
