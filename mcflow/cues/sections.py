@@ -8,6 +8,8 @@ compensated pixels, time is the integer frame index (point ``i`` of a trail is a
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from mcflow.cues.conics import fit_ellipse, fit_parabola
@@ -253,11 +255,13 @@ def segment_trails(
     min_frames: int = 3,
     samples: int = 64,
     progress=None,
+    fanout=None,
 ) -> SectionSet:
     """Smooth sections of every trail of a clip (see :func:`smooth_sections` for the parameters).
 
     ``progress``: optional ``progress(total) -> bar`` with ``bar.update(n)`` and ``bar.close()``,
-    advanced once per trail.
+    advanced once per trail.  ``fanout``: optional ``fanout(jobs) -> [sections_of(trails, job) per
+    job]`` run elsewhere (on workers), jobs of :data:`FANOUT_TRAILS` trails; the result is the same.
 
     Returns
     -------
@@ -266,6 +270,13 @@ def segment_trails(
         ``frames`` is copied from ``trails``.
     """
     sections: list[SmoothSection] = []
+    n = len(trails.trails)
+    if fanout is not None and n > FANOUT_TRAILS:
+        jobs = [SectionJob(k, min(n, k + FANOUT_TRAILS), tolerance, min_speed, min_frames, samples)
+                for k in range(0, n, FANOUT_TRAILS)]
+        for part in fanout(jobs):
+            sections.extend(part)
+        return SectionSet(frames=trails.frames, sections=tuple(sections))
     bar = progress(len(trails.trails)) if progress is not None else None
     for k, trail in enumerate(trails.trails):
         sections.extend(
@@ -278,3 +289,27 @@ def segment_trails(
     if bar is not None:
         bar.close()
     return SectionSet(frames=trails.frames, sections=tuple(sections))
+
+
+FANOUT_TRAILS = 32   # trails per task where sections are found on workers
+
+
+@dataclass(frozen=True)
+class SectionJob:
+    """Trails ``start`` to ``stop`` of a clip, and the parameters of :func:`smooth_sections`."""
+
+    start: int
+    stop: int
+    tolerance: float
+    min_speed: float
+    min_frames: int
+    samples: int
+
+
+def sections_of(trails: TrailSet, job: SectionJob) -> list[SmoothSection]:
+    """The sections of trails ``job.start`` to ``job.stop`` (one job of :func:`segment_trails`)."""
+    out: list[SmoothSection] = []
+    for k in range(job.start, job.stop):
+        out.extend(smooth_sections(trails.trails[k], k, tolerance=job.tolerance, min_speed=job.min_speed,
+                                   min_frames=job.min_frames, samples=job.samples))
+    return out

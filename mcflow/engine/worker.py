@@ -129,6 +129,11 @@ class Checkpoints:
         # For map: the run's executor, and the node's inputs as data hashes ("" unwired) and as values.
         self.executor, self.inputs, self.values = executor, tuple(inputs), list(values)
 
+    @property
+    def spread(self) -> bool:
+        """Whether :meth:`map` runs its parts on worker processes (else here, one after another)."""
+        return self.executor is not None and not self.executor.shares_process
+
     def map(self, fn, items) -> list:
         """``fn(item, *the node's inputs)`` for each item, in order: one task each on the run's worker
         processes where it has them (a process pool, a Dask cluster; a task reads the inputs from the
@@ -138,7 +143,7 @@ class Checkpoints:
         from ..reads import note_read
 
         items = list(items)
-        if self.executor is None or self.executor.shares_process or len(items) < 2:
+        if not self.spread or len(items) < 2:
             return [fn(item, *self.values) for item in items]
         out = []
         tasks = [PartTask(str(self.store.root), fn, item, self.inputs) for item in items]

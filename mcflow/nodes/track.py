@@ -43,7 +43,7 @@ def track(frames: Frames, camera: Camera, *, outlines: File | dict | None = None
     return track_clip(frames, camera.homographies, dict(out.features), out.frame,
                       fps=float(Fraction(info.get("fps") or "30/1")), shrink_wrap=shrink_wrap, points=points,
                       threshold=threshold, progress=progress, checkpoint=checkpoint, parents=out.parents, flow=flow,
-                      fanout=(lambda jobs: checkpoint.map(track_one, jobs)) if hasattr(checkpoint, "map") else None)
+                      fanout=(lambda jobs: checkpoint.map(track_one, jobs)) if getattr(checkpoint, "spread", False) else None)
 
 
 def track_one(job, frames: Frames, camera: Camera):

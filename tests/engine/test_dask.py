@@ -221,12 +221,17 @@ nodes:
   source: {op: synthetic, params: {scene: crossing, width: 160, height: 96, frames: 20, seed: 4}}
   camera: {op: camera, inputs: {frames: source}}
   track:  {op: track, inputs: {frames: source, camera: camera}}
+  trails: {op: trails, inputs: {track: track}}
+  sections: {op: sections, inputs: {trails: trails}}
 """
 
 
 @pytest.mark.parametrize("kind", ["dask", "process"])
-def test_features_are_tracked_in_workers_with_the_serial_result(cluster, tmp_path, kind):
+def test_features_and_sections_are_found_in_workers_with_the_serial_result(cluster, tmp_path, kind, monkeypatch):
+    from mcflow.cues import sections
     from mcflow.engine.executors import make_executor
+
+    monkeypatch.setattr(sections, "FANOUT_TRAILS", 4)   # this small clip's trails in several tasks
 
     g = _spec.parse_graph(TRACK, ops=all_ops(), file=str(tmp_path / "t.yaml"))
     serial = Runner(g, Store(tmp_path / "serial-cache"))
@@ -248,3 +253,6 @@ def test_features_are_tracked_in_workers_with_the_serial_result(cluster, tmp_pat
     assert ("compute_part", 2) in ran, f"both balls tracked as tasks of their own: {ran}"
     assert runner.data["track"] == serial.data["track"], "the same tracks, byte for byte"
     assert len(runner.value("track").features) == 2
+    trails = len(runner.value("trails").trails)
+    assert trails > 4 and ("compute_part", -(-trails // 4)) in ran, f"sections in tasks of 4 trails: {ran}"
+    assert runner.data["sections"] == serial.data["sections"], "the same sections, byte for byte"
