@@ -248,7 +248,8 @@ class Runner(Planner):
     def _run_whole(self, name: str, op: Op, planned: Planned, rep: NodeReport, report: Report) -> None:
         spec, args = self.graph.nodes[name], self._inputs(name, op)
         digests = tuple(self.data[spec.inputs[i.name]] if i.name in spec.inputs else "" for i in op.inputs)
-        checkpoints = Checkpoints(self.store, planned.key, executor=self.executor, inputs=digests, values=args)
+        checkpoints = Checkpoints(self.store, planned.key, executor=self.executor, inputs=digests, values=args,
+                                  progress=self.progress.bind(name))
         out, said, read = self.call_whole(name, args, planned.params, planned.style, checkpoints)
         self.keep_whole(name, planned, out, said, read, rep, report)
         checkpoints.clear()

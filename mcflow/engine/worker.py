@@ -123,11 +123,13 @@ class Checkpoints:
     records once the node's result is stored.
     """
 
-    def __init__(self, store: Store, key: str, *, executor=None, inputs: tuple[str, ...] = (), values=()):
+    def __init__(self, store: Store, key: str, *, executor=None, inputs: tuple[str, ...] = (), values=(),
+                 progress=None):
         self.store, self.key = store, key
         self._names: set[str] = set()
-        # For map: the run's executor, and the node's inputs as data hashes ("" unwired) and as values.
-        self.executor, self.inputs, self.values = executor, tuple(inputs), list(values)
+        # For map: the run's executor, the node's inputs as data hashes ("" unwired) and as values, and
+        # its progress-bar factory (a bar of the tasks in flight on the workers).
+        self.executor, self.inputs, self.values, self.progress = executor, tuple(inputs), list(values), progress
 
     @property
     def spread(self) -> bool:
@@ -147,12 +149,19 @@ class Checkpoints:
             return [fn(item, *self.values) for item in items]
         out = []
         tasks = [PartTask(str(self.store.root), fn, item, self.inputs) for item in items]
-        for value, said, read in self.executor.map(compute_part, tasks):
-            for message in said:
-                warn(message)
-            for path in read:
-                note_read(path)
-            out.append(value)
+        bar = self.progress(len(tasks), "task") if self.progress is not None else None
+        try:
+            for value, said, read in self.executor.map(compute_part, tasks):
+                for message in said:
+                    warn(message)
+                for path in read:
+                    note_read(path)
+                out.append(value)
+                if bar is not None:
+                    bar.update(1)
+        finally:
+            if bar is not None:
+                bar.close()
         return out
 
     def _key(self, name: str) -> str:
