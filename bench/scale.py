@@ -13,7 +13,7 @@ task; a simulated many-worker run; frames/s for 10 and 100 machines worked out o
    round trip from the client against the time it spends in the worker; and the round trip of a task
    that does nothing. Target: the difference under 5 % of the chunk's render time.
 3. **A simulated many-worker run.** `--workers` local worker processes (8 by default, on this
-   machine's cores) each take an equal share of the render frames, as tasks of the engine's own
+   machine's cores) each take an equal share of the render frames, then of the composite frames, as tasks of the engine's own
    `compute_frames`. Each worker's CPU seconds are split, as the engine counts them per frame
    (``mcflow.engine.worker.frame_stats``), between reading inputs from the store, computing and
    storing frames; the rest of the workers' wall time is scheduling and waiting (here mostly
@@ -22,6 +22,10 @@ task; a simulated many-worker run; frames/s for 10 and 100 machines worked out o
    work divides among the machines' cores; the driver's own share (the one video encoder, the
    records) does not; Dask's scheduler passes a bounded number of tasks per second. Assumptions
    printed with the figures.
+5. **A first run**, analysis included, of `graphs/streaks.yaml` on a synthetic clip of two balls
+   (`--first-frames`, 96 by default), per executor: on Dask and the process pool the two features
+   are tracked as tasks of their own, `sections` fits its trails in tasks, and on Dask the nodes fed
+   by `track` run side by side.
 
 Prints tables and writes bench/results/scale.json.
 """
@@ -104,6 +108,8 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=48)
     ap.add_argument("--size", default="1280x720")
     ap.add_argument("--workers", type=int, default=8, help="worker processes of the simulated run")
+    ap.add_argument("--first-frames", type=int, default=96,
+                    help="frames of the first-run comparison (two features, analysis included; 0: skip it)")
     ap.add_argument("--out", default=str(REPO / "bench" / "results" / "scale.json"))
     args = ap.parse_args()
     w, h = (int(v) for v in args.size.split("x"))
@@ -247,6 +253,33 @@ def main() -> None:
                            "first_task_extra_s": warm_up, "scheduler_tasks_per_s": sched,
                            "model_m1_s": model_1, "measured_m1_s": measured_1,
                            "fps": {str(m): {str(f): v for f, v in e.items()} for m, e in est.items()}}
+        # 5. a first run, analysis included, of a clip with two features
+        if args.first_frames:
+            e = d / "first"
+            e.mkdir()
+            subprocess.run([sys.executable, "-m", "mcflow", "synth", "crossing", "--frames", str(args.first_frames),
+                            "--size", args.size, "--camera", "pan"], cwd=e, check=True, capture_output=True, env=ENV)
+            shutil.copy(REPO / "graphs" / "streaks.yaml", e / "g.yaml")
+            firsts = []
+            for i, (name, extra) in enumerate([("serial (-j 1, streamed)", ["-j", "1"]),
+                                               ("process x2", ["--executor", "process", "-j", "2"]),
+                                               ("dask x2 (local cluster)", ["--executor", "dask", "-j", "2"])]):
+                wall, rep = mcflow_run(e, f"cache{i}", "-o", f"write=out{i}.mp4", "--set",
+                                       f"diagram.path=sections{i}.png", *extra)
+                firsts.append({"executor": name, "wall_s": round(wall, 2),
+                               **{f"{n}_s": round(rep["nodes"][n]["seconds"], 2)
+                                  for n in ("camera", "track", "sections", "background", "occlusion")}})
+            same = all((e / f"out{i}.mp4").read_bytes() == (e / "out0.mp4").read_bytes() for i in (1, 2))
+            print(f"\n5. A first run of graphs/streaks.yaml, analysis included: `mcflow synth crossing` "
+                  f"(two balls, panning camera), {args.first_frames} frames at {args.size}\n")
+            print(f"{'executor':26s} {'wall s':>7s} {'camera':>7s} {'track':>7s} {'sections':>9s} "
+                  f"{'background':>11s} {'occlusion':>10s}")
+            for r in firsts:
+                print(f"{r['executor']:26s} {r['wall_s']:7.2f} {r['camera_s']:7.2f} {r['track_s']:7.2f} "
+                      f"{r['sections_s']:9.2f} {r['background_s']:11.2f} {r['occlusion_s']:10.2f}")
+            print(f"outputs byte-identical to serial: {same}  (node seconds from --report: on Dask, nodes that "
+                  f"ran side by side each count their own wall time)")
+            result["first_run"] = {"frames": args.first_frames, "rows": firsts, "identical": same}
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
