@@ -136,7 +136,7 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
                 jobs.append(FeatureJob(name, np.asarray(outlines[name]), frame, feats.get(parents.get(name)),
                                        shrink_wrap, points, threshold, flow))
         ran = fanout(jobs) if fanout is not None and len(jobs) > 1 else \
-            [track_feature(frames, homographies, job, progress) for job in jobs]
+            (track_feature(frames, homographies, job, progress) for job in jobs)   # each kept as it is done
         for job, (done, record) in zip(jobs, ran):
             if record is not None:
                 records[job.name] = record
