@@ -260,8 +260,8 @@ def segment_trails(
     """Smooth sections of every trail of a clip (see :func:`smooth_sections` for the parameters).
 
     ``progress``: optional ``progress(total) -> bar`` with ``bar.update(n)`` and ``bar.close()``,
-    advanced once per trail.  ``fanout``: optional ``fanout(jobs) -> [sections_of(trails, job) per
-    job]`` run elsewhere (on workers), jobs of :data:`FANOUT_TRAILS` trails; the result is the same.
+    advanced once per trail.  ``fanout``: optional ``fanout(jobs) -> sections_of(trails, job) per
+    job, in order`` run elsewhere (on workers), jobs of :data:`FANOUT_TRAILS` trails; the result is the same.
 
     Returns
     -------

@@ -11,7 +11,7 @@ import threading
 import time
 from collections import OrderedDict
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Iterator
 
 from .codec import decode
 from .frames import encode_frame, set_active_store
@@ -136,18 +136,19 @@ class Checkpoints:
         """Whether :meth:`map` runs its parts on worker processes (else here, one after another)."""
         return self.executor is not None and not self.executor.shares_process
 
-    def map(self, fn, items) -> list:
-        """``fn(item, *the node's inputs)`` for each item, in order: one task each on the run's worker
-        processes where it has them (a process pool, a Dask cluster; a task reads the inputs from the
-        store), else here.  ``fn`` must be a module-level function.  What it says (warnings) and
-        reads (:func:`mcflow.reads.note_read`) count as the node's own."""
+    def map(self, fn, items) -> Iterator:
+        """``fn(item, *the node's inputs)`` for each item, yielded in order as each is done (so the op
+        can keep each at once): one task each on the run's worker processes where it has them (a
+        process pool, a Dask cluster; a task reads the inputs from the store), else here.  ``fn``
+        must be a module-level function.  What it says (warnings) and reads
+        (:func:`mcflow.reads.note_read`) count as the node's own."""
         from ..log import warn
         from ..reads import note_read
 
         items = list(items)
         if not self.spread or len(items) < 2:
-            return [fn(item, *self.values) for item in items]
-        out = []
+            yield from (fn(item, *self.values) for item in items)
+            return
         tasks = [PartTask(str(self.store.root), fn, item, self.inputs) for item in items]
         bar = self.progress(len(tasks), "task") if self.progress is not None else None
         try:
@@ -156,13 +157,12 @@ class Checkpoints:
                     warn(message)
                 for path in read:
                     note_read(path)
-                out.append(value)
                 if bar is not None:
                     bar.update(1)
+                yield value
         finally:
             if bar is not None:
                 bar.close()
-        return out
 
     def _key(self, name: str) -> str:
         from ..hashing import hash_struct

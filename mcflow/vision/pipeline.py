@@ -98,8 +98,9 @@ def track_clip(frames, homographies: np.ndarray, outlines: dict[str, np.ndarray]
         it had finished.
     parents : ``{part: parent}`` (:mod:`.parts`): parents are tracked first, and carry their parts.
     flow : measure poorly matching features by the dense flow too (:func:`.tracker.track_features`).
-    fanout : optional ``fanout(jobs) -> [track_feature(...) per job]`` run elsewhere (on workers): the
-        features that do not wait for a parent are tracked at once; the results are the same.
+    fanout : optional ``fanout(jobs) -> track_feature(...) per job, in order`` run elsewhere (on
+        workers): the features that do not wait for a parent are tracked at once, each kept as it
+        comes back; the results are the same.
 
     Returns
     -------
