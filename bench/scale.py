@@ -221,7 +221,7 @@ def main() -> None:
 
         # 4. on paper
         cpu_frame = sum(stats[nd][k] for nd in jobs for k in ("read_s", "compute_s", "write_s")) / args.frames
-        per_task = overhead + 0   # Dask's own cost per task (measured with 2 workers)
+        per_task = overhead   # Dask's own cost per task (measured with 2 workers)
         dask_row = rows[2]
         encoder = dask_row["write_s"] / args.frames     # the one encoder, in the driver
         fixed = 2 * warm_up                             # each per-frame node warms every worker once

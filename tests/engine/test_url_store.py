@@ -74,24 +74,27 @@ def test_a_damaged_record_is_a_miss(url_store, capsys):
 
 
 def test_nothing_half_written_is_visible(url_store, monkeypatch):
-    """A write that fails half-way leaves no entry under the final name and no temporary."""
+    """On a disk a write that fails before its rename leaves no entry and no temporary; on an object
+    store an entry is one whole put of its bytes (nothing streamed, nothing under another name)."""
+    from mcflow.hashing import hash_bytes
+
     fs = url_store.files.fs
     url_store.put_blob(b"warm-up")   # the root and tmp/ exist
+    data = b"precious" * 100
     if url_store.files.atomic_put:
-
-        def broken(path, data, **kw):
-            raise OSError("disk full")
-        monkeypatch.setattr(fs, "pipe_file", broken)
+        puts = []
+        real = fs.pipe_file
+        monkeypatch.setattr(fs, "pipe_file", lambda path, value, **kw: puts.append((path, value)) or real(path, value, **kw))
+        d = url_store.put_blob(data)
+        assert puts == [(f"{url_store.files.base}/cas/{d[:2]}/{d}", data)]
     else:
         def broken(a, b, **kw):
             raise OSError("disk full")
         monkeypatch.setattr(fs, "mv", broken)
-    with pytest.raises(OSError):
-        url_store.put_blob(b"precious" * 100)
-    monkeypatch.undo()
-    from mcflow.hashing import hash_bytes
-
-    assert not url_store.has_blob(hash_bytes(b"precious" * 100))
+        with pytest.raises(OSError):
+            url_store.put_blob(data)
+        monkeypatch.undo()
+        assert not url_store.has_blob(hash_bytes(data))
     assert url_store.files.names("tmp") == []
 
 
